@@ -1,0 +1,176 @@
+"""Analytic vibration modes of a uniform Euler-Bernoulli beam on two end supports.
+
+Each mode solves phi'''' = alpha^4 phi with alpha = beta / L. Rather than the textbook
+form in cosh and sinh (which loses every digit by mode 12-20: cosh and sinh of a large
+argument cancel), the general solution is written in a basis that is bounded by 1 on
+the whole span,
+
+    phi(xi) = A cos(beta xi) + B sin(beta xi) + C exp(-beta xi) + D exp(-beta (1 - xi)),
+
+with xi = x / L. The four end conditions (fixed: phi = phi' = 0; pinned: phi = phi'' = 0;
+free: phi'' = phi''' = 0) give a 4 x 4 matrix H(beta) whose entries are O(1); its
+determinant vanishes at the same beta as the classical characteristic equations
+(cos b cosh b + 1 = 0 for fixed-free, and so on), because the change of basis from
+{cosh, sinh} to the two exponentials is regular for beta > 0. The roots are bracketed on
+a fine grid and polished with Brent's method; the coefficients are the null vector of H,
+and each mode is normalised so that integral_0^L phi^2 dx = L, with its largest value
+positive. Natural frequencies: omega_n = beta_n^2 / L^2 sqrt(EI / m).
+
+The modal structural matrices (orthogonality) are m L I, EI L diag(alpha^4) and, with a
+modal damping ratio zeta, 2 zeta m L diag(omega).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import casadi as ca
+import numpy as np
+from scipy.optimize import brentq
+
+from ..beam import SUPPORTS
+from ..errors import InputError
+from . import Basis, BeamSymbols
+
+__all__ = ["ModalBasis", "characteristic_roots", "mode_coefficients", "mode_values", "MAX_MODES"]
+
+MAX_MODES = 200
+
+# End conditions as the derivative orders that vanish there.
+_END_CONDITIONS = {"fixed": (0, 1), "pinned": (0, 2), "free": (2, 3)}
+
+
+def _split(supports: str) -> tuple[str, str]:
+    if supports not in SUPPORTS:
+        raise InputError("beam.supports", supports, "one of " + ", ".join(SUPPORTS))
+    left, right = supports.split("-")
+    return left, right
+
+
+def _scaled_derivatives(beta, xi, k: int):
+    """Row [g_j^(k)(xi) / beta^k] of the four basis functions (arrays broadcast)."""
+    c, s = np.cos(beta * xi), np.sin(beta * xi)
+    e0, e1 = np.exp(-beta * xi), np.exp(-beta * (1.0 - xi))
+    cos_d = (c, -s, -c, s)[k % 4]
+    sin_d = (s, c, -s, -c)[k % 4]
+    return np.stack([cos_d, sin_d, (-1.0) ** k * e0, e1], axis=-1)
+
+
+def _boundary_matrix(supports: str, beta) -> np.ndarray:
+    left, right = _split(supports)
+    beta = np.asarray(beta, dtype=float)
+    rows = [_scaled_derivatives(beta, 0.0, k) for k in _END_CONDITIONS[left]]
+    rows += [_scaled_derivatives(beta, 1.0, k) for k in _END_CONDITIONS[right]]
+    return np.stack(rows, axis=-2)
+
+
+@lru_cache(maxsize=None)
+def characteristic_roots(supports: str, n_modes: int) -> np.ndarray:
+    """The first ``n_modes`` roots beta_n = alpha_n L of the frequency equation."""
+    if isinstance(n_modes, bool) or not isinstance(n_modes, int) or not 1 <= n_modes <= MAX_MODES:
+        raise InputError("model.modes", n_modes, f"an integer from 1 to {MAX_MODES}")
+    grid = np.arange(0.5, (n_modes + 2) * np.pi, 0.02)
+    det = np.linalg.det(_boundary_matrix(supports, grid))
+    roots = []
+    for i in np.nonzero(np.sign(det[:-1]) != np.sign(det[1:]))[0]:
+        f = lambda b: float(np.linalg.det(_boundary_matrix(supports, b)))  # noqa: E731
+        roots.append(brentq(f, grid[i], grid[i + 1], xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200))
+        if len(roots) == n_modes:
+            break
+    if len(roots) < n_modes:  # pragma: no cover - would be a bug in the bracketing
+        raise RuntimeError(f"found {len(roots)} of {n_modes} roots for {supports}")
+    return np.array(roots)
+
+
+_GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(24)
+
+
+def _quadrature(n_panels: int) -> tuple[np.ndarray, np.ndarray]:
+    edges = np.linspace(0.0, 1.0, n_panels + 1)
+    half = 0.5 * np.diff(edges)
+    xi = (edges[:-1, None] + half[:, None] * (1.0 + _GAUSS_X[None, :])).ravel()
+    w = (half[:, None] * _GAUSS_W[None, :]).ravel()
+    return xi, w
+
+
+@lru_cache(maxsize=None)
+def mode_coefficients(supports: str, n_modes: int) -> np.ndarray:
+    """(n_modes x 4) coefficients [A, B, C, D] of the normalised modes."""
+    betas = characteristic_roots(supports, n_modes)
+    xi, w = _quadrature(max(16, 2 * n_modes))
+    coefficients = np.empty((n_modes, 4))
+    for n, beta in enumerate(betas):
+        _, _, vt = np.linalg.svd(_boundary_matrix(supports, beta))
+        coef = vt[-1]
+        values = _scaled_derivatives(beta, xi, 0) @ coef
+        coef = coef / np.sqrt(np.sum(w * values**2))
+        grid = np.linspace(0.0, 1.0, 2001)
+        g = _scaled_derivatives(beta, grid, 0) @ coef
+        coefficients[n] = coef * np.sign(g[np.argmax(np.abs(g))])
+    return coefficients
+
+
+def mode_values(supports: str, n_modes: int, xi, derivative: int = 0) -> np.ndarray:
+    """Numeric d^k phi_n / d xi^k at xi = x / L (array of shape xi.shape + (n_modes,)).
+
+    Multiply by L^-k for x-derivatives.
+    """
+    betas = characteristic_roots(supports, n_modes)
+    coef = mode_coefficients(supports, n_modes)
+    xi = np.asarray(xi, dtype=float)
+    g = _scaled_derivatives(betas, xi[..., None], derivative)  # (..., n, 4)
+    return np.einsum("...nj,nj->...n", g, coef) * betas**derivative
+
+
+class ModalBasis(Basis):
+    """The first ``n_modes`` analytic modes of a beam on ``supports``.
+
+    Parameters
+    ----------
+    supports
+        One of :data:`symbeam.beam.SUPPORTS`.
+    n_modes
+        Number of modes, 1 to :data:`MAX_MODES`.
+    """
+
+    structure = "diagonal"
+
+    def __init__(self, supports: str, n_modes: int):
+        self.supports = supports
+        self.betas = characteristic_roots(supports, n_modes)
+        self.coefficients = mode_coefficients(supports, n_modes)
+        self.n_dof = n_modes
+
+    def __repr__(self) -> str:
+        return f"ModalBasis({self.supports!r}, {self.n_dof})"
+
+    def shapes(self, x: ca.SX, beam: BeamSymbols) -> ca.SX:
+        """phi(x) (n x 1) as a CasADi expression, normalised to integral phi^2 dx = L."""
+        xi = x / beam.length
+        out = []
+        for beta, (a, b, c, d) in zip(self.betas, self.coefficients):
+            arg = float(beta) * xi
+            out.append(a * ca.cos(arg) + b * ca.sin(arg) + c * ca.exp(-arg) + d * ca.exp(arg - float(beta)))
+        return ca.vertcat(*out)
+
+    def natural_frequencies(self, beam) -> np.ndarray:
+        """omega_n (rad/s) for a numeric :class:`symbeam.beam.Beam`."""
+        return self.betas**2 / beam.length**2 * np.sqrt(beam.flexural_rigidity / beam.mass_per_length)
+
+    def _omega(self, beam: BeamSymbols) -> ca.SX:
+        return ca.DM(self.betas**2) / beam.length**2 * ca.sqrt(beam.flexural_rigidity / beam.mass_per_length)
+
+    def mass(self, beam: BeamSymbols) -> ca.SX:
+        return ca.diag(ca.repmat(beam.mass_per_length * beam.length, self.n_dof, 1))
+
+    def stiffness(self, beam: BeamSymbols) -> ca.SX:
+        alpha4 = ca.DM(self.betas**4) / beam.length**4
+        return ca.diag(beam.flexural_rigidity * beam.length * alpha4)
+
+    def damping(self, beam: BeamSymbols) -> ca.SX:
+        return ca.diag(2 * beam.damping_ratio * beam.mass_per_length * beam.length * self._omega(beam))
+
+    def solve_structural(self, c_m, c_c, c_k, beam: BeamSymbols, rhs: ca.SX) -> ca.SX:
+        """Diagonal solve: the modal matrices are diagonal."""
+        diag = ca.diag(c_m * self.mass(beam) + c_c * self.damping(beam) + c_k * self.stiffness(beam))
+        return rhs / ca.repmat(diag, 1, rhs.shape[1])

@@ -1,0 +1,71 @@
+"""How the vehicle moves: X(t) = c t + a t^2 / 2 for the leading axle, entering at x = 0.
+
+c is the entry speed (m/s, > 0) and a a constant acceleration (m/s^2; negative brakes).
+The traversal ends when the last axle leaves the beam, X(T) = L + d with d the largest
+axle offset; T is the positive root of a T^2 / 2 + c T - (L + d) = 0, written as
+T = 2 (L + d) / (c + sqrt(c^2 + 2 a (L + d))) so that it holds for a = 0 too. A braking
+vehicle that would stop on the beam (c^2 + 2 a (L + d) <= 0) is an input error.
+``after_exit`` (s) adds free vibration of the beam once the last axle has left.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+
+from .beam import check_positive
+from .errors import InputError
+
+__all__ = ["Motion", "exit_time", "position", "velocity"]
+
+
+@dataclass(frozen=True)
+class Motion:
+    """Entry ``speed`` (m/s), constant ``acceleration`` (m/s^2), free vibration ``after_exit`` (s)."""
+
+    speed: float
+    acceleration: float = 0.0
+    after_exit: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "speed", check_positive("motion.speed", self.speed, "m/s"))
+        a = self.acceleration
+        if isinstance(a, bool) or not isinstance(a, (int, float)) or not math.isfinite(a):
+            raise InputError("motion.acceleration", a, "a finite number (m/s^2)")
+        object.__setattr__(self, "acceleration", float(a))
+        e = self.after_exit
+        if isinstance(e, bool) or not isinstance(e, (int, float)) or not math.isfinite(e) or e < 0:
+            raise InputError("motion.after_exit", e, "a finite number >= 0 (s)")
+        object.__setattr__(self, "after_exit", float(e))
+
+    def check_exits(self, distance: float) -> None:
+        """Raise InputError if a braking vehicle stops before covering ``distance`` (m)."""
+        disc = self.speed**2 + 2 * self.acceleration * distance
+        if disc <= 0:
+            stop = self.speed**2 / (-2 * self.acceleration)
+            raise InputError("motion.acceleration", self.acceleration,
+                             f"a value > {-self.speed**2 / (2 * distance):.6g} m/s^2 so that the vehicle leaves "
+                             f"the beam", hint=f"it would stop after {stop:.6g} m")
+
+    def exit_time(self, distance: float) -> float:
+        """Numeric T (s) at which the leading axle has covered ``distance`` (m)."""
+        self.check_exits(distance)
+        return 2 * distance / (self.speed + math.sqrt(self.speed**2 + 2 * self.acceleration * distance))
+
+
+def position(t, speed, acceleration):
+    """X(t) of the leading axle (m); works on numbers and CasADi expressions."""
+    return speed * t + 0.5 * acceleration * t**2
+
+
+def velocity(t, speed, acceleration):
+    """dX/dt (m/s)."""
+    return speed + acceleration * t
+
+
+def exit_time(distance, speed, acceleration):
+    """T (s) with X(T) = distance, symbolic (a CasADi expression) or numeric."""
+    sqrt = ca.sqrt if isinstance(distance, (ca.SX, ca.MX)) or isinstance(speed, (ca.SX, ca.MX)) else math.sqrt
+    return 2 * distance / (speed + sqrt(speed**2 + 2 * acceleration * distance))

@@ -1,0 +1,160 @@
+"""A computed response: time grid, generalised coordinates and every output derived from them.
+
+Outputs (SI units): deflection v(x, t) = phi(x)^T q (m, upward positive), bending moment
+EI v''(x, t) (N m, sagging positive for upward-positive v''), axle positions X_k (m),
+wheel accelerations d2Y/dt2 (m/s^2, of the model used: local or full) and contact forces
+F_k = Mw (g + d2Y/dt2) (N, force of the beam on the wheel, upward positive). While an axle
+is off the beam it rolls on rigid ground: its acceleration is 0 and F_k its weight.
+Where F_k < 0 a rigid contact would have to pull: a real wheel would separate there.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import SolverError
+from .system import System
+
+__all__ = ["Response", "negative_intervals"]
+
+
+def negative_intervals(time: np.ndarray, values: np.ndarray, mask: np.ndarray | None = None) -> list[list[float]]:
+    """Intervals [t_start, t_end] where ``values`` < 0, ends located by linear interpolation.
+
+    Samples outside ``mask`` (e.g. an axle off the beam) count as non-negative.
+    """
+    values = np.asarray(values, dtype=float)
+    neg = values < 0
+    if mask is not None:
+        neg &= np.asarray(mask, dtype=bool)
+    intervals = []
+    i, n = 0, len(values)
+    while i < n:
+        if not neg[i]:
+            i += 1
+            continue
+        j = i
+        while j + 1 < n and neg[j + 1]:
+            j += 1
+        start = time[i] if i == 0 or values[i - 1] == values[i] or not _usable(mask, i - 1) else \
+            _crossing(time[i - 1], time[i], values[i - 1], values[i])
+        end = time[j] if j == n - 1 or not _usable(mask, j + 1) else \
+            _crossing(time[j], time[j + 1], values[j], values[j + 1])
+        intervals.append([float(start), float(end)])
+        i = j + 1
+    return intervals
+
+
+def _usable(mask, i):
+    return mask is None or bool(mask[i])
+
+
+def _crossing(t0, t1, v0, v1):
+    return t0 + (t1 - t0) * v0 / (v0 - v1)
+
+
+@dataclass
+class Response:
+    """Histories of one run.
+
+    Attributes
+    ----------
+    system
+        The :class:`~symbeam.system.System` that was integrated.
+    p
+        Numeric parameter vector used (see ``system.parameter_names``).
+    time
+        Sample times (s), shape (S,); t = 0 first, T (exit of the last axle) at index ``steps``.
+    q, qd, qdd
+        Generalised coordinates and their first two time derivatives, shape (n, S).
+    steps
+        Number of steps over the traversal [0, T]; samples after index ``steps`` are free vibration.
+    method
+        Integrator that produced it (``"newmark"``, ``"idas"``, ``"cvodes"``).
+    """
+
+    system: System
+    p: np.ndarray
+    time: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    steps: int
+    method: str = "newmark"
+    _axles: tuple | None = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        for name in ("q", "qd", "qdd"):
+            values = getattr(self, name)
+            bad = ~np.isfinite(values)
+            if bad.any():
+                k = int(np.argmax(bad.any(axis=0)))
+                raise SolverError(self.method, f"non-finite generalised coordinate {name} at t = {self.time[k]:.6g} s")
+
+    @property
+    def exit_time(self) -> float:
+        """T (s): the last axle leaves the beam."""
+        return float(self.time[self.steps])
+
+    @property
+    def n_samples(self) -> int:
+        return self.time.shape[0]
+
+    # -- fields ------------------------------------------------------------------------
+    def deflection(self, x: float) -> np.ndarray:
+        """v(x, t) at every sample (m)."""
+        return self._field(x)[0]
+
+    def bending_moment(self, x: float) -> np.ndarray:
+        """EI v''(x, t) at every sample (N m)."""
+        return self._field(x)[1]
+
+    def _field(self, x: float):
+        f = self.system.field.map(self.n_samples)
+        v, m = f(float(x), self.q, self.p)
+        return np.asarray(v).ravel(), np.asarray(m).ravel()
+
+    # -- axles -------------------------------------------------------------------------
+    def _axle_outputs(self):
+        if self._axles is None:
+            f = self.system.axle_outputs.map(self.n_samples)
+            out = f(self.time[None, :], self.q, self.qd, self.qdd, self.p)
+            self._axles = tuple(np.asarray(o) for o in out)
+            for name, values in zip(("wheel acceleration", "contact force"), self._axles[2:]):
+                bad = ~np.isfinite(values)
+                if bad.any():
+                    k = int(np.argmax(bad.any(axis=0)))
+                    raise SolverError(self.method, f"non-finite {name} at t = {self.time[k]:.6g} s")
+        return self._axles
+
+    def wheel_position(self, axle: int = 0) -> np.ndarray:
+        """X_k(t) (m)."""
+        return self._axle_outputs()[0][axle]
+
+    def on_beam(self, axle: int = 0) -> np.ndarray:
+        """True where the axle is on the beam."""
+        return self._axle_outputs()[1][axle] > 0.5
+
+    def wheel_acceleration(self, axle: int = 0) -> np.ndarray:
+        """d2Y/dt2 of the wheel (m/s^2); for a moving force, of the beam point under it."""
+        return self._axle_outputs()[2][axle]
+
+    def contact_force(self, axle: int = 0) -> np.ndarray:
+        """F_k (N): force of the beam on the wheel, upward positive."""
+        return self._axle_outputs()[3][axle]
+
+    def contact_loss(self, axle: int = 0) -> list[list[float]]:
+        """Intervals [t_start, t_end] (s) where the axle is on the beam and F_k < 0."""
+        return negative_intervals(self.time, self.contact_force(axle), self.on_beam(axle))
+
+    # -- peaks -------------------------------------------------------------------------
+    def peaks(self, x: float) -> dict:
+        """Extremes of the deflection at x: min and max (m), their times (s) and lead-axle positions (m)."""
+        v = self.deflection(x)
+        i_min, i_max = int(np.argmin(v)), int(np.argmax(v))
+        xw = self.wheel_position(0)
+        return {"x": float(x), "min": float(v[i_min]), "t_min": float(self.time[i_min]),
+                "wheel_min": float(xw[i_min]), "max": float(v[i_max]), "t_max": float(self.time[i_max]),
+                "wheel_max": float(xw[i_max]), "final": float(v[self.steps])}
