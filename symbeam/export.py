@@ -1,0 +1,94 @@
+"""Writing a response to disk: ``response.csv`` and ``summary.json`` (a stable contract).
+
+``response.csv`` has one column per quantity, named ``<quantity> [<unit>]``:
+``time [s]``, ``wheel position [m]``, then for each output point ``deflection x=<x> [m]``
+and ``bending moment x=<x> [N m]`` (x as written in the case file), then, for an axle with
+inertia, ``wheel acceleration [m/s2]`` and ``contact force [N]``. With several axles the
+axle quantities are numbered: ``wheel position 1 [m]``, ``contact force 2 [N]``.
+``summary.json`` holds the case name, method, steps, exit time, natural frequencies,
+per-point extremes, contact-loss intervals and the parameter values used.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import casadi
+import numpy as np
+
+from .response import Response
+
+__all__ = ["response_columns", "write_csv", "summary", "write_summary"]
+
+
+def _axle_name(base: str, unit: str, k: int, n: int) -> str:
+    return f"{base} [{unit}]" if n == 1 else f"{base} {k + 1} [{unit}]"
+
+
+def response_columns(response: Response, points, labels=None) -> dict[str, np.ndarray]:
+    """The columns of ``response.csv`` as an ordered dict name -> values."""
+    labels = labels or [repr(float(x)) for x in points]
+    n = response.system.n_axles
+    cols = {"time [s]": response.time}
+    for k in range(n):
+        cols[_axle_name("wheel position", "m", k, n)] = response.wheel_position(k)
+    for x, label in zip(points, labels):
+        cols[f"deflection x={label} [m]"] = response.deflection(x)
+        cols[f"bending moment x={label} [N m]"] = response.bending_moment(x)
+    for k, axle in enumerate(response.system.axles):
+        if axle.has_inertia:
+            cols[_axle_name("wheel acceleration", "m/s2", k, n)] = response.wheel_acceleration(k)
+            cols[_axle_name("contact force", "N", k, n)] = response.contact_force(k)
+    return cols
+
+
+def write_csv(response: Response, path: str | Path, points, labels=None) -> Path:
+    """Write ``response.csv`` (full double precision)."""
+    cols = response_columns(response, points, labels)
+    path = Path(path)
+    with path.open("w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(cols.keys())
+        for row in np.column_stack(list(cols.values())):
+            writer.writerow(repr(float(v)) for v in row)
+    return path
+
+
+def summary(response: Response, points, labels=None, name: str = "case") -> dict:
+    """The JSON summary of a response."""
+    system = response.system
+    out = {
+        "name": name,
+        "method": response.method,
+        "steps": response.steps,
+        "samples": response.n_samples,
+        "exit_time_s": response.exit_time,
+        "natural_frequencies_rad_s": [float(w) for w in system.natural_frequencies()],
+        "points": [],
+        "contact_loss": [],
+        "parameters": dict(zip(system.parameter_names, (float(v) for v in response.p))),
+        "versions": {"casadi": casadi.__version__},
+    }
+    from . import __version__
+    out["versions"]["symbeam"] = __version__
+    labels = labels or [repr(float(x)) for x in points]
+    for x, label in zip(points, labels):
+        pk = response.peaks(x)
+        out["points"].append({"x": float(x), "label": label, "min": pk["min"], "t_min": pk["t_min"],
+                              "max": pk["max"], "t_max": pk["t_max"], "final": pk["final"]})
+    inertial = [k for k, a in enumerate(system.axles) if a.has_inertia]
+    if inertial:
+        out["contact_loss"] = response.contact_loss(inertial[0])
+        out["contact_loss_by_axle"] = {str(k + 1): response.contact_loss(k) for k in inertial}
+        forces = [response.contact_force(k)[response.on_beam(k)] for k in inertial]
+        out["min_contact_force_N"] = float(min(f.min() for f in forces if f.size))
+    return out
+
+
+def write_summary(response: Response, path: str | Path, points, labels=None, name: str = "case") -> Path:
+    """Write ``summary.json``."""
+    path = Path(path)
+    path.write_text(json.dumps(summary(response, points, labels, name), indent=2) + "\n")
+    return path
