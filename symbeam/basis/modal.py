@@ -22,7 +22,7 @@ modal damping ratio zeta, 2 zeta m L diag(omega).
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 
 import casadi as ca
 import numpy as np
@@ -64,7 +64,7 @@ def _boundary_matrix(supports: str, beta) -> np.ndarray:
     return np.stack(rows, axis=-2)
 
 
-@lru_cache(maxsize=None)
+@cache
 def characteristic_roots(supports: str, n_modes: int) -> np.ndarray:
     """The first ``n_modes`` roots beta_n = alpha_n L of the frequency equation."""
     if isinstance(n_modes, bool) or not isinstance(n_modes, int) or not 1 <= n_modes <= MAX_MODES:
@@ -93,7 +93,7 @@ def _quadrature(n_panels: int) -> tuple[np.ndarray, np.ndarray]:
     return xi, w
 
 
-@lru_cache(maxsize=None)
+@cache
 def mode_coefficients(supports: str, n_modes: int) -> np.ndarray:
     """(n_modes x 4) coefficients [A, B, C, D] of the normalised modes."""
     betas = characteristic_roots(supports, n_modes)
