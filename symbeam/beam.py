@@ -14,20 +14,12 @@ import math
 from dataclasses import dataclass
 
 from .errors import InputError
+from .validation import check_positive, is_real
 
 __all__ = ["Beam", "SUPPORTS", "check_positive"]
 
 #: Support pairs, written ``left-right``: ``fixed-free`` is clamped at x = 0 and free at x = L.
 SUPPORTS = ("pinned-pinned", "fixed-free", "free-fixed", "fixed-fixed", "fixed-pinned", "pinned-fixed")
-
-
-def check_positive(field: str, value: object, unit: str) -> float:
-    """Return ``value`` as a float if it is a finite number > 0, else raise InputError."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise InputError(field, value, f"a number > 0 ({unit})")
-    if not math.isfinite(value) or value <= 0:
-        raise InputError(field, value, f"a finite number > 0 ({unit})")
-    return float(value)
 
 
 @dataclass(frozen=True)
@@ -64,7 +56,7 @@ class Beam:
         if self.supports not in SUPPORTS:
             raise InputError("beam.supports", self.supports, "one of " + ", ".join(SUPPORTS))
         z = self.damping_ratio
-        if isinstance(z, bool) or not isinstance(z, (int, float)) or not math.isfinite(z) or not 0 <= z < 1:
+        if not is_real(z) or not math.isfinite(z) or not 0 <= z < 1:
             raise InputError("beam.damping_ratio", z, "a number with 0 <= damping_ratio < 1 (-)")
         object.__setattr__(self, "damping_ratio", float(z))
 

@@ -15,8 +15,8 @@ from dataclasses import dataclass
 
 import casadi as ca
 
-from .beam import check_positive
 from .errors import InputError
+from .validation import check_positive, is_real
 
 __all__ = ["Motion", "exit_time", "position", "velocity"]
 
@@ -32,11 +32,11 @@ class Motion:
     def __post_init__(self) -> None:
         object.__setattr__(self, "speed", check_positive("motion.speed", self.speed, "m/s"))
         a = self.acceleration
-        if isinstance(a, bool) or not isinstance(a, (int, float)) or not math.isfinite(a):
+        if not is_real(a) or not math.isfinite(a):
             raise InputError("motion.acceleration", a, "a finite number (m/s^2)")
         object.__setattr__(self, "acceleration", float(a))
         e = self.after_exit
-        if isinstance(e, bool) or not isinstance(e, (int, float)) or not math.isfinite(e) or e < 0:
+        if not is_real(e) or not math.isfinite(e) or e < 0:
             raise InputError("motion.after_exit", e, "a finite number >= 0 (s)")
         object.__setattr__(self, "after_exit", float(e))
 
@@ -55,14 +55,25 @@ class Motion:
         return 2 * distance / (self.speed + math.sqrt(self.speed**2 + 2 * self.acceleration * distance))
 
 
+def _moving_time(t, speed, acceleration):
+    """min(t, t_stop): a braking vehicle stops at t_stop = -c/a and stays there (never reverses)."""
+    t_stop = speed / ca.fmax(-acceleration, 1e-300)  # huge when a >= 0
+    return ca.fmin(t, t_stop)
+
+
 def position(t, speed, acceleration):
-    """X(t) of the leading axle (m); works on numbers and CasADi expressions."""
-    return speed * t + 0.5 * acceleration * t**2
+    """X(t) of the leading axle (m), as a CasADi expression (or number).
+
+    c t + a t^2 / 2 until a braking vehicle stops (t_stop = -c / a), then constant: the
+    vehicle never reverses onto the beam during free vibration after exit.
+    """
+    tm = _moving_time(t, speed, acceleration)
+    return speed * tm + 0.5 * acceleration * tm**2
 
 
 def velocity(t, speed, acceleration):
-    """dX/dt (m/s)."""
-    return speed + acceleration * t
+    """dX/dt (m/s): c + a t, and 0 once a braking vehicle has stopped."""
+    return speed + acceleration * _moving_time(t, speed, acceleration)
 
 
 def exit_time(distance, speed, acceleration):

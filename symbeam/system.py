@@ -25,6 +25,7 @@ from .beam import Beam
 from .coupling import AxleTerms, axle_terms
 from .errors import InputError
 from .motion import Motion
+from .validation import check_positive
 from .vehicles import Axle, MovingForce, as_axles
 
 __all__ = ["System", "build_system", "hand_written_matrices", "GRAVITY"]
@@ -181,7 +182,6 @@ def build_system(beam: Beam, vehicle, motion: Motion, *, basis: Basis | None = N
         g (m/s^2), > 0.
     """
     axles = as_axles(vehicle)
-    from .beam import check_positive
     gravity = check_positive("gravity", gravity, "m/s^2")
     travel = beam.length + max(a.offset for a in axles)
     motion.check_exits(travel)
@@ -233,7 +233,7 @@ def hand_written_matrices(system: System) -> ca.Function:
     c_mat = ca.diag(2 * zeta * mass * length * omega)
     k_mat = ca.diag(ei * length * alpha**4)
     f_vec = ca.SX.zeros(n)
-    speed = sym["speed"] + sym["acceleration"] * t
+    speed = motion_mod.velocity(t, sym["speed"], sym["acceleration"])
     accel = sym["acceleration"]
     a_c, b_c, c_c, d_c = (ca.DM(basis.coefficients[:, j]) for j in range(4))
     for k, axle in enumerate(system.axles):

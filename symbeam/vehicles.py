@@ -16,8 +16,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .beam import check_positive
 from .errors import InputError
+from .validation import check_positive, is_real
 
 __all__ = ["MovingForce", "MovingMass", "INERTIA", "Axle", "as_axles"]
 
@@ -25,7 +25,7 @@ INERTIA = ("local", "full")
 
 
 def _check_offset(field: str, value: object) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+    if not is_real(value) or not math.isfinite(value) or value < 0:
         raise InputError(field, value, "a finite number >= 0 (m), the distance behind the leading axle")
     return float(value)
 

@@ -30,6 +30,7 @@ from scipy.optimize import brentq
 
 from ..beam import SUPPORTS
 from ..errors import InputError
+from ..validation import check_integer
 from . import Basis, BeamSymbols
 
 __all__ = ["ModalBasis", "characteristic_roots", "mode_coefficients", "mode_values", "MAX_MODES"]
@@ -64,11 +65,14 @@ def _boundary_matrix(supports: str, beta) -> np.ndarray:
     return np.stack(rows, axis=-2)
 
 
-@cache
 def characteristic_roots(supports: str, n_modes: int) -> np.ndarray:
-    """The first ``n_modes`` roots beta_n = alpha_n L of the frequency equation."""
-    if isinstance(n_modes, bool) or not isinstance(n_modes, int) or not 1 <= n_modes <= MAX_MODES:
-        raise InputError("model.modes", n_modes, f"an integer from 1 to {MAX_MODES}")
+    """The first ``n_modes`` roots beta_n = alpha_n L of the frequency equation (read-only array)."""
+    _split(supports)
+    return _roots(supports, check_integer("model.modes", n_modes, 1, MAX_MODES))
+
+
+@cache
+def _roots(supports: str, n_modes: int) -> np.ndarray:
     grid = np.arange(0.5, (n_modes + 2) * np.pi, 0.02)
     det = np.linalg.det(_boundary_matrix(supports, grid))
     roots = []
@@ -79,7 +83,9 @@ def characteristic_roots(supports: str, n_modes: int) -> np.ndarray:
             break
     if len(roots) < n_modes:  # pragma: no cover - would be a bug in the bracketing
         raise RuntimeError(f"found {len(roots)} of {n_modes} roots for {supports}")
-    return np.array(roots)
+    out = np.array(roots)
+    out.setflags(write=False)
+    return out
 
 
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(24)
@@ -93,10 +99,14 @@ def _quadrature(n_panels: int) -> tuple[np.ndarray, np.ndarray]:
     return xi, w
 
 
-@cache
 def mode_coefficients(supports: str, n_modes: int) -> np.ndarray:
-    """(n_modes x 4) coefficients [A, B, C, D] of the normalised modes."""
-    betas = characteristic_roots(supports, n_modes)
+    """(n_modes x 4) coefficients [A, B, C, D] of the normalised modes (read-only array)."""
+    return _coefficients(supports, check_integer("model.modes", n_modes, 1, MAX_MODES))
+
+
+@cache
+def _coefficients(supports: str, n_modes: int) -> np.ndarray:
+    betas = _roots(supports, n_modes)
     xi, w = _quadrature(max(16, 2 * n_modes))
     coefficients = np.empty((n_modes, 4))
     for n, beta in enumerate(betas):
@@ -107,6 +117,7 @@ def mode_coefficients(supports: str, n_modes: int) -> np.ndarray:
         grid = np.linspace(0.0, 1.0, 2001)
         g = _scaled_derivatives(beta, grid, 0) @ coef
         coefficients[n] = coef * np.sign(g[np.argmax(np.abs(g))])
+    coefficients.setflags(write=False)
     return coefficients
 
 
@@ -139,7 +150,7 @@ class ModalBasis(Basis):
         self.supports = supports
         self.betas = characteristic_roots(supports, n_modes)
         self.coefficients = mode_coefficients(supports, n_modes)
-        self.n_dof = n_modes
+        self.n_dof = int(n_modes)
 
     def __repr__(self) -> str:
         return f"ModalBasis({self.supports!r}, {self.n_dof})"

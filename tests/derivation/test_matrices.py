@@ -307,10 +307,6 @@ def test_off_the_beam_structural_only(supports, variant):
         assert np.array_equal(f.ravel(), np.zeros(N_MODES)), t
 
 
-@pytest.mark.xfail(strict=True, reason="X(t) = c t + a t^2 / 2 is used for all t: a braking vehicle that has left "
-                   "the beam stops (at t = -c/a) and then reverses back onto it, so during Motion.after_exit the "
-                   "wheel terms reappear (c = 10 m/s, a = -5 m/s^2, L = 7.62 m: exit at 1.024 s, stop at 2 s, "
-                   "X = 6.4 m on the beam again at 3.2 s)")
 def test_braking_vehicle_stays_off_after_exit():
     beam = Beam(**CANTILEVER, supports="fixed-free")
     motion = Motion(10.0, -5.0, after_exit=3.0)  # valid: it leaves the beam, then 3 s of free vibration

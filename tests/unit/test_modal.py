@@ -351,10 +351,6 @@ def test_bad_number_of_modes_raises(modes):
     assert "model.modes" in str(info.value) and f"1 to {MAX_MODES}" in str(info.value)
 
 
-@pytest.mark.xfail(strict=True, reason="characteristic_roots validates n_modes inside a functools cache: once (s, 6) "
-                   "is cached, (s, 6.0) is a cache hit (6.0 == 6, same hash) and skips the check, so "
-                   "ModalBasis(s, 6.0) is accepted with n_dof = 6.0 (a float) instead of raising InputError; "
-                   "(s, True) hits (s, 1) likewise and ends in a TypeError from mode_coefficients")
 @pytest.mark.parametrize(("valid", "invalid"), [(6, 6.0), (1, True)])
 def test_float_or_bool_modes_rejected_even_after_cache_warm(valid, invalid):
     ModalBasis("fixed-free", valid)  # warm the cache, as any earlier run in the process would

@@ -1,0 +1,54 @@
+"""Small checks shared by every constructor: what counts as a number, an integer, a range.
+
+NumPy scalars count (``np.float64(7.62)``, ``np.int64(6)``); booleans never do.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+
+import numpy as np
+
+from .errors import InputError
+
+__all__ = ["is_real", "is_integer", "check_positive", "check_real", "check_nonnegative", "check_integer"]
+
+
+def is_real(value: object) -> bool:
+    """A real number (Python or NumPy), not a bool."""
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+
+
+def is_integer(value: object) -> bool:
+    """An integer (Python or NumPy), not a bool."""
+    return isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_))
+
+
+def check_real(field: str, value: object, unit: str) -> float:
+    """``value`` as a float if it is a finite real number, else InputError."""
+    if not is_real(value) or not math.isfinite(value):
+        raise InputError(field, value, f"a finite number ({unit})")
+    return float(value)
+
+
+def check_positive(field: str, value: object, unit: str) -> float:
+    """``value`` as a float if it is a finite number > 0, else InputError."""
+    if not is_real(value) or not math.isfinite(value) or value <= 0:
+        raise InputError(field, value, f"a finite number > 0 ({unit})")
+    return float(value)
+
+
+def check_nonnegative(field: str, value: object, unit: str) -> float:
+    """``value`` as a float if it is a finite number >= 0, else InputError."""
+    if not is_real(value) or not math.isfinite(value) or value < 0:
+        raise InputError(field, value, f"a finite number >= 0 ({unit})")
+    return float(value)
+
+
+def check_integer(field: str, value: object, low: int, high: int | None = None) -> int:
+    """``value`` as an int if it is an integer in [low, high], else InputError."""
+    allowed = f"an integer >= {low}" if high is None else f"an integer from {low} to {high}"
+    if not is_integer(value) or value < low or (high is not None and value > high):
+        raise InputError(field, value, allowed)
+    return int(value)
