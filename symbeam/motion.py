@@ -57,7 +57,10 @@ class Motion:
 
 def _moving_time(t, speed, acceleration):
     """min(t, t_stop): a braking vehicle stops at t_stop = -c/a and stays there (never reverses)."""
-    t_stop = speed / ca.fmax(-acceleration, 1e-300)  # huge when a >= 0
+    # huge (c * 1e30 s) when a >= 0. The floor must be far above the underflow limit: AD
+    # differentiates both branches of fmax, and with a floor of 1e-300 the derivative
+    # -c / floor^2 is inf, which turns every derivative w.r.t. speed into NaN.
+    t_stop = speed / ca.fmax(-acceleration, 1e-30)
     return ca.fmin(t, t_stop)
 
 
