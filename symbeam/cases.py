@@ -4,7 +4,7 @@ Schema (SI units; optional fields show their default)::
 
     name = "fig6b"                 # optional, used in titles
     description = "..."            # optional
-    gravity = 9.81                 # m/s^2, optional
+    gravity = 9.81                 # m/s^2, > 0, optional
 
     [beam]
     length = 7.62                  # m, > 0
@@ -16,8 +16,8 @@ Schema (SI units; optional fields show their default)::
 
     [vehicle]
     type = "moving_mass"           # moving_mass | moving_force
-    mass = 2629.0                  # kg (moving_mass; for moving_force: force = mass * gravity)
-    force = 25790.0                # N  (moving_force only; give force or mass, not both)
+    mass = 2629.0                  # kg, > 0 (moving_mass; for moving_force: force = mass * gravity)
+    force = 25790.0                # N, > 0 (moving_force only; give force or mass, not both)
     inertia = "full"               # full | local (moving_mass only)
 
     [motion]
@@ -32,21 +32,37 @@ Schema (SI units; optional fields show their default)::
     [solver]
     method = "newmark"             # newmark | idas | cvodes
     steps = 500                    # equal steps over the traversal, >= 1
-    beta = 0.25                    # Newmark
-    gamma = 0.5                    # Newmark
-    rtol = 1e-8                    # idas / cvodes
-    atol = 1e-12                   # idas / cvodes, in the units of q (m)
+    beta = 0.25                    # Newmark, 0 < beta <= 1/2
+    gamma = 0.5                    # Newmark, 1/2 <= gamma <= 1
+    rtol = 1e-8                    # idas / cvodes, 0 < rtol < 1
+    atol = 1e-12                   # idas / cvodes, > 0, in the units of q (m)
 
     [output]
-    points = [7.62]                # x of the output points, m, 0 <= x <= L (default: mid-span)
+    points = [7.62]                # x of the output points, m, 0 <= x <= L, distinct (default: mid-span)
 
-Unknown keys and sections are errors (with the nearest valid name suggested).
+Unknown keys and sections are errors (with the nearest valid name suggested, or the
+section the key belongs to). Besides each field on its own, a case is checked as a whole
+before any computation:
+
+- the traversal time T, the time step h = T / steps and the beam's highest natural
+  frequency are finite numbers (so that absurd magnitudes stop here, not in the solver);
+- a conditionally stable Newmark scheme (2 beta < gamma, e.g. beta = 1/6) is accepted only
+  with h omega_max <= Omega_crit, the scheme's stability limit; gamma < 1/2 is refused
+  (it amplifies every mode): both would otherwise return large, finite, wrong numbers;
+- the histories fit in memory: (samples) x (modes) <= :data:`MAX_HISTORY_VALUES`, with
+  samples = steps + 1 + the free-vibration steps of ``after_exit``.
+
+Output points keep the text they were written with in the file (``7.620`` stays
+``7.620``): it names the columns of ``response.csv``. The full list of errors is in
+``docs/errors.md``.
 """
 
 from __future__ import annotations
 
 import difflib
 import math
+import numbers
+import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -57,9 +73,9 @@ from .errors import InputError
 from .integrate import METHODS
 from .motion import Motion
 from .system import GRAVITY, System, build_system
-from .vehicles import INERTIA, MovingForce, MovingMass
+from .vehicles import INERTIA, MovingForce, MovingMass, as_axles
 
-__all__ = ["Case", "SolverSettings", "load_case", "parse_case", "point_label", "SCHEMA"]
+__all__ = ["Case", "SolverSettings", "load_case", "parse_case", "point_label", "SCHEMA", "MAX_HISTORY_VALUES"]
 
 _MISSING = InputError.MISSING  # type: ignore[attr-defined]
 
@@ -73,13 +89,196 @@ SCHEMA: dict[str | None, tuple[str, ...]] = {
     "solver": ("method", "steps", "beta", "gamma", "rtol", "atol"),
     "output": ("points",),
 }
+SECTIONS = ("beam", "vehicle", "motion", "model", "solver", "output")
 VEHICLE_TYPES = ("moving_mass", "moving_force")
 BASES = ("modal",)
 
+#: largest (samples x modes) of one run: each of q, q', q'' then takes at most 160 MB
+MAX_HISTORY_VALUES = 20_000_000
 
+
+# -- validation helpers -------------------------------------------------------------------
+class _Shown:
+    """A value shown in an error message by a short description instead of its repr."""
+
+    def __init__(self, text: str):
+        self.text = text
+
+    def __repr__(self) -> str:
+        return self.text
+
+
+def _shown(value: Any) -> Any:
+    """Tables and long lists are shown briefly in messages (the line must stay short)."""
+    if isinstance(value, dict):
+        keys = ", ".join(map(str, value)) or "no keys"
+        return _Shown(f"a table ({keys[:60]})")
+    text = repr(value)
+    return _Shown(text[:57] + "...") if len(text) > 60 else value
+
+
+def _is_real(value: Any) -> bool:
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)
+
+
+def _is_integer(value: Any) -> bool:
+    return isinstance(value, numbers.Integral) and not isinstance(value, bool)
+
+
+def _type_hint(value: Any) -> str | None:
+    """A hint for a value of the wrong type."""
+    if isinstance(value, str):
+        try:
+            float(value)
+        except ValueError:
+            return None
+        return "a string: write the number without quotes"
+    return None
+
+
+def _check_number(name: str, value: Any, *, unit: str, low: float | None = None, high: float | None = None,
+                  low_open: bool = True, high_open: bool = False) -> float:
+    """``value`` as a float if it is a finite real number within the bounds, else InputError."""
+    parts = []
+    if low is not None:
+        parts.append(f"{'>' if low_open else '>='} {low:g}")
+    if high is not None:
+        parts.append(f"{'<' if high_open else '<='} {high:g}")
+    allowed = "a finite number" + (" " + " and ".join(parts) if parts else "") + f" ({unit})"
+    if not _is_real(value):
+        raise InputError(name, _shown(value), allowed, hint=_type_hint(value))
+    x = float(value)
+    if not math.isfinite(x):
+        raise InputError(name, value, allowed)
+    if low is not None and (x <= low if low_open else x < low):
+        raise InputError(name, value, allowed)
+    if high is not None and (x >= high if high_open else x > high):
+        raise InputError(name, value, allowed)
+    return x
+
+
+def _check_integer(name: str, value: Any, *, low: int, high: int | None = None) -> int:
+    allowed = f"an integer >= {low}" if high is None else f"an integer from {low} to {high}"
+    if not _is_integer(value):
+        hint = _type_hint(value)
+        if _is_real(value) and math.isfinite(value) and float(value).is_integer():
+            hint = "a float: write it without a decimal point"
+        raise InputError(name, _shown(value), allowed, hint=hint)
+    if value < low or (high is not None and value > high):
+        raise InputError(name, value, allowed)
+    return int(value)
+
+
+def _check_choice(name: str, value: Any, choices) -> str:
+    allowed = "one of " + ", ".join(choices)
+    if not isinstance(value, str):
+        raise InputError(name, _shown(value), allowed)
+    if value not in choices:
+        close = difflib.get_close_matches(value.lower(), choices, n=1, cutoff=0.6)
+        raise InputError(name, value, allowed, hint=f"did you mean {close[0]!r}?" if close else None)
+    return value
+
+
+def _home_of(key: str, here: str | None) -> str | None:
+    """Where ``key`` belongs, if it is valid in another section than ``here``."""
+    for section, keys in SCHEMA.items():
+        if section != here and key in keys:
+            return "at the top level (before the first [section])" if section is None else f"in [{section}]"
+    return None
+
+
+def _close_elsewhere(key: str, here: str | None) -> str | None:
+    """A near match of ``key`` among the keys of the other sections."""
+    for section, keys in SCHEMA.items():
+        close = difflib.get_close_matches(key.lower(), keys, n=1, cutoff=0.75) if section != here else []
+        if close:
+            return f"did you mean {close[0]!r} " + ("at the top level?" if section is None else f"in [{section}]?")
+    return None
+
+
+def _check_keys(section: str | None, table: Any) -> dict:
+    where = f"[{section}]" if section else "case"
+    if not isinstance(table, dict):
+        raise InputError(section or "case", _shown(table), f"a table of keys ({where})")
+    allowed = SCHEMA[section]
+    for key in table:
+        if key in allowed:
+            continue
+        name = f"{section}.{key}" if section else key
+        home = _home_of(key, section)
+        close = difflib.get_close_matches(key.lower(), allowed, n=1, cutoff=0.6)
+        if home:
+            hint = f"{key!r} belongs {home}"
+        elif close:
+            hint = f"did you mean {close[0]!r}?"
+        else:
+            hint = _close_elsewhere(key, section) or "unknown key"
+        kind = "one of the top-level keys " if section is None else f"one of the keys of {where}: "
+        raise InputError(name, _shown(table[key]), kind + ", ".join(allowed), hint=hint)
+    return table
+
+
+def _number(table: dict, section: str | None, key: str, default=_MISSING, *, unit: str, positive=False,
+            nonnegative=False) -> float:
+    name = f"{section}.{key}" if section else key
+    value = table.get(key, default)
+    low = 0.0 if (positive or nonnegative) else None
+    if value is _MISSING:
+        bound = " > 0" if positive else " >= 0" if nonnegative else ""
+        raise InputError(name, _MISSING, f"a finite number{bound} ({unit}); the key is required")
+    return _check_number(name, value, unit=unit, low=low, low_open=positive)
+
+
+def _choice(table: dict, section: str, key: str, choices, default=_MISSING) -> str:
+    name = f"{section}.{key}"
+    value = table.get(key, default)
+    if value is _MISSING:
+        raise InputError(name, _MISSING, "one of " + ", ".join(choices) + "; the key is required")
+    return _check_choice(name, value, choices)
+
+
+def _integer(table: dict, section: str, key: str, default, *, low: int, high: int | None = None) -> int:
+    return _check_integer(f"{section}.{key}", table.get(key, default), low=low, high=high)
+
+
+def _check_point(k: int, x: Any, length: float) -> float:
+    allowed = f"a position on the beam, 0 <= x <= {length:g} (m)"
+    if not _is_real(x):
+        raise InputError(f"output.points[{k}]", _shown(x), allowed, hint=_type_hint(x))
+    if not (math.isfinite(x) and 0 <= x <= length):
+        raise InputError(f"output.points[{k}]", x, allowed)
+    return float(x)
+
+
+def newmark_stability_limit(beta: float, gamma: float, damping_ratio: float = 0.0) -> float:
+    """Omega_crit: Newmark-beta is stable for h omega <= Omega_crit (inf if unconditionally stable).
+
+    For gamma >= 1/2: unconditionally stable when 2 beta >= gamma; otherwise (Hughes, *The
+    Finite Element Method*, 2000, Sec. 9.1) Omega_crit = (xi (gamma - 1/2) + sqrt(gamma/2 - beta
+    + xi^2 (gamma - 1/2)^2)) / (gamma/2 - beta) with xi the modal damping ratio.
+    """
+    if 2 * beta >= gamma:
+        return math.inf
+    xi, g = damping_ratio, gamma - 0.5
+    return (xi * g + math.sqrt(gamma / 2 - beta + xi**2 * g**2)) / (gamma / 2 - beta)
+
+
+# -- the case --------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class SolverSettings:
-    """How to integrate: ``method``, ``steps`` over the traversal, Newmark beta/gamma, SUNDIALS tolerances."""
+    """How to integrate.
+
+    Parameters
+    ----------
+    method
+        ``"newmark"``, ``"idas"`` or ``"cvodes"``.
+    steps
+        Equal steps over the traversal [0, T], >= 1.
+    beta, gamma
+        Newmark parameters, 0 < beta <= 1/2 and 1/2 <= gamma <= 1 (1/4, 1/2: average acceleration).
+    rtol, atol
+        Relative (0 < rtol < 1) and absolute (> 0, m) tolerances of IDAS and CVODES.
+    """
 
     method: str = "newmark"
     steps: int = 500
@@ -88,10 +287,24 @@ class SolverSettings:
     rtol: float = 1e-8
     atol: float = 1e-12
 
+    def __post_init__(self) -> None:
+        put = object.__setattr__
+        put(self, "method", _check_choice("solver.method", self.method, METHODS))
+        put(self, "steps", _check_integer("solver.steps", self.steps, low=1))
+        put(self, "beta", _check_number("solver.beta", self.beta, unit="-", low=0.0, high=0.5))
+        gamma = _check_number("solver.gamma", self.gamma, unit="-", low=0.5, high=1.0, low_open=False)
+        put(self, "gamma", gamma)
+        put(self, "rtol", _check_number("solver.rtol", self.rtol, unit="-", low=0.0, high=1.0, high_open=True))
+        put(self, "atol", _check_number("solver.atol", self.atol, unit="m", low=0.0))
+
 
 @dataclass
 class Case:
-    """A validated case: everything needed to build and run one simulation."""
+    """A validated case: everything needed to build and run one simulation.
+
+    The constructor checks every argument and the case as a whole (see the module
+    docstring); after changing a field, call :meth:`check` again.
+    """
 
     beam: Beam
     vehicle: tuple
@@ -107,10 +320,96 @@ class Case:
     source: str | None = None
 
     def __post_init__(self) -> None:
-        if not self.points:
+        if isinstance(self.beam, Beam) and isinstance(self.points, (list, tuple)) and not self.points:
             self.points = (self.beam.length / 2,)
-        if not self.point_labels:
+        if not self.point_labels and isinstance(self.points, (list, tuple)) and all(map(_is_real, self.points)):
             self.point_labels = tuple(point_label(x) for x in self.points)
+        self.check()
+
+    def check(self) -> None:
+        """Validate every field and the case as a whole; raise InputError on the first problem."""
+        from .basis.modal import MAX_MODES, characteristic_roots
+
+        if not isinstance(self.beam, Beam):
+            raise InputError("beam", _shown(self.beam), "a symbeam.Beam")
+        if not isinstance(self.vehicle, (MovingForce, MovingMass, list, tuple)):
+            raise InputError("vehicle", _shown(self.vehicle), "a MovingForce, a MovingMass or a sequence of them")
+        self.vehicle = as_axles(self.vehicle)
+        if not isinstance(self.motion, Motion):
+            raise InputError("motion", _shown(self.motion), "a symbeam.Motion")
+        self.modes = _check_integer("model.modes", self.modes, low=1, high=MAX_MODES)
+        _check_choice("model.basis", self.basis, BASES)
+        if not isinstance(self.solver, SolverSettings):
+            raise InputError("solver", _shown(self.solver), "a symbeam.cases.SolverSettings")
+        self.gravity = _check_number("gravity", self.gravity, unit="m/s^2", low=0.0)
+        for key in ("name", "description"):
+            if not isinstance(getattr(self, key), str):
+                raise InputError(key, _shown(getattr(self, key)), "a string")
+        beam, length = self.beam, self.beam.length
+        points = tuple(self.points) if isinstance(self.points, (list, tuple)) else None
+        if not points:
+            raise InputError("output.points", _shown(self.points),
+                             f"a non-empty list of positions x (m) with 0 <= x <= {length:g}")
+        for k, x in enumerate(points):
+            _check_point(k, x, length)
+        for k, x in enumerate(points):
+            if x in points[:k]:
+                raise InputError(f"output.points[{k}]", x, "distinct positions (m)",
+                                 hint=f"the same as output.points[{points.index(x)}]")
+        self.points = tuple(float(x) for x in points)
+        labels = tuple(self.point_labels)
+        if len(labels) != len(points) or not all(isinstance(s, str) and s for s in labels) \
+                or len(set(labels)) != len(labels):
+            raise InputError("point_labels", _shown(self.point_labels),
+                             f"{len(points)} distinct non-empty strings, one per point")
+        self.point_labels = labels
+
+        # -- the case as a whole: magnitudes the solver can work with --------------------
+        if not math.isfinite(beam.flexural_rigidity):
+            raise InputError("beam.second_moment", beam.second_moment,
+                             f"a value with youngs_modulus * second_moment finite (E = {beam.youngs_modulus:g} Pa)")
+        if not math.isfinite(beam.mass):
+            raise InputError("beam.mass_per_length", beam.mass_per_length,
+                             f"a value with mass_per_length * length finite (L = {length:g} m)")
+        for axle in self.vehicle:
+            if isinstance(axle, MovingMass) and not math.isfinite(axle.mass * self.gravity):
+                raise InputError("vehicle.mass", axle.mass, "a value with mass * gravity finite (N)")
+        travel = length + max(a.offset for a in self.vehicle)
+        if self.motion.speed**2 == 0:  # underflow: Motion.check_exits would divide 0 by 0
+            raise InputError("motion.speed", self.motion.speed, "a finite number > 1.5e-154 (m/s)")
+        exit_time = self.motion.exit_time(travel)
+        if not (math.isfinite(exit_time) and exit_time > 0):
+            raise InputError("motion.speed", self.motion.speed,
+                             f"a speed that crosses the beam in a finite time (T = {exit_time:g} s)")
+        solver = self.solver
+        step = exit_time / solver.steps
+        if not step > 0:
+            raise InputError("solver.steps", solver.steps, f"fewer steps: the time step T / steps = {step:g} s")
+        roots = characteristic_roots(beam.supports, self.modes)
+        omega_max = float(roots[-1]) ** 2 / length**2 * math.sqrt(beam.flexural_rigidity / beam.mass_per_length)
+        if not (math.isfinite(omega_max) and omega_max > 0 and math.isfinite(omega_max * step)):
+            raise InputError("beam", _Shown(f"omega_{self.modes} = {omega_max:g} rad/s"),
+                             "properties whose natural frequencies are finite and > 0")
+        after = self.motion.after_exit
+        ratio = after / step
+        n_after = math.ceil(ratio - 1e-9) if 0 < ratio <= MAX_HISTORY_VALUES else 0 if ratio <= 0 else math.inf
+        if (solver.steps + 1) * self.modes > MAX_HISTORY_VALUES:
+            raise InputError("solver.steps", solver.steps,
+                             f"an integer from 1 to {MAX_HISTORY_VALUES // self.modes - 1} with {self.modes} modes "
+                             f"(samples x modes <= {MAX_HISTORY_VALUES:g})")
+        if (solver.steps + 1 + n_after) * self.modes > MAX_HISTORY_VALUES:
+            most = (MAX_HISTORY_VALUES // self.modes - solver.steps - 1) * step
+            raise InputError("motion.after_exit", after,
+                             f"at most {most:.6g} s with {solver.steps} steps and {self.modes} modes "
+                             f"(samples x modes <= {MAX_HISTORY_VALUES:g}; the time step is {step:.6g} s)")
+        if solver.method == "newmark":
+            limit = newmark_stability_limit(solver.beta, solver.gamma, beam.damping_ratio)
+            if omega_max * step > limit:
+                fewest = math.ceil(omega_max * exit_time / limit)
+                raise InputError("solver.steps", solver.steps,
+                                 f"an integer >= {fewest} for beta = {solver.beta:g}, gamma = {solver.gamma:g} "
+                                 f"(stable only for h omega_max <= {limit:.4g}; omega_max = {omega_max:.6g} rad/s)",
+                                 hint="or 2 beta >= gamma, e.g. beta = 1/4, gamma = 1/2: unconditionally stable")
 
     def build_system(self) -> System:
         """The symbolic system of this case (see :func:`symbeam.system.build_system`)."""
@@ -124,159 +423,164 @@ class Case:
         return simulate(system, method=s.method, steps=s.steps, beta=s.beta, gamma=s.gamma, rtol=s.rtol, atol=s.atol)
 
 
+class _LiteralFloat(float):
+    """A TOML float that remembers the text it was written with (for column names)."""
+
+    text: str
+
+    def __new__(cls, text: str):
+        obj = super().__new__(cls, text)
+        obj.text = text
+        return obj
+
+
 def point_label(x: float) -> str:
-    """x as written in a column name: ``7.62``, ``0``, ``3.81``."""
-    if isinstance(x, int) or float(x).is_integer():
+    """x as written in a column name: as in the case file when read from one, else ``7.62``, ``0``, ``3.81``."""
+    text = getattr(x, "text", None)
+    if isinstance(text, str):
+        return text
+    if isinstance(x, numbers.Integral) or float(x).is_integer():
         return str(int(x))
     return repr(float(x))
 
 
 # -- reading ------------------------------------------------------------------------------
+_TOML_POSITION = re.compile(r"\s*\(at line (\d+), column (\d+)\)$|\s*\(at end of document\)$")
+
+
 def load_case(path: str | Path) -> Case:
-    """Read and validate a TOML case file."""
+    """Read and validate a TOML case file.
+
+    Raises
+    ------
+    InputError
+        The file is missing or unreadable, is not valid TOML (the message gives the line,
+        its text and the column), or a field is invalid (see :func:`parse_case`). The
+        error's ``source`` attribute is the file's path.
+    """
+    if not isinstance(path, (str, Path)) or not str(path):
+        raise InputError("case file", _shown(path), "a path to a TOML file")
     path = Path(path)
     if not path.is_file():
-        raise InputError("case file", str(path), "an existing TOML file")
+        hint = None
+        if path.parent.is_dir():
+            names = [p.name for p in path.parent.iterdir() if p.suffix == ".toml"]
+            close = difflib.get_close_matches(path.name, names, n=1)
+            hint = f"did you mean {close[0]!r}?" if close else None
+        what = "a directory" if path.is_dir() else "no such file"
+        raise InputError("case file", str(path), "an existing TOML file", hint=hint or what)
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError("case file", str(path), "valid TOML", hint=str(exc)) from None
+        text = path.read_text(encoding="utf-8")
     except UnicodeDecodeError as exc:
         raise InputError("case file", str(path), "a UTF-8 text file", hint=str(exc)) from None
-    return parse_case(data, source=str(path))
+    except OSError as exc:
+        raise InputError("case file", str(path), "a readable file", hint=exc.strerror or str(exc)) from None
+    try:
+        data = tomllib.loads(text, parse_float=_LiteralFloat)
+    except tomllib.TOMLDecodeError as exc:
+        raise _syntax_error(path, text, exc) from None
+    try:
+        return parse_case(data, source=str(path))
+    except InputError as exc:
+        exc.source = str(path)  # type: ignore[attr-defined]
+        raise
 
 
-def _check_keys(section: str | None, table: Any) -> dict:
-    where = section or "case"
-    if not isinstance(table, dict):
-        raise InputError(where, table, "a table of keys ([" + where + "])")
-    allowed = SCHEMA[section]
-    for key in table:
-        if key not in allowed:
-            close = difflib.get_close_matches(key, allowed, n=1)
-            name = f"{section}.{key}" if section else key
-            raise InputError(name, table[key], "one of the keys " + ", ".join(allowed),
-                             hint=f"did you mean {close[0]!r}?" if close else "unknown key")
-    return table
-
-
-def _number(table: dict, section: str, key: str, default=_MISSING, *, unit: str, positive=False,
-            nonnegative=False) -> float:
-    name = f"{section}.{key}"
-    value = table.get(key, default)
-    if value is _MISSING:
-        raise InputError(name, _MISSING, f"a number ({unit}); the key is required")
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise InputError(name, value, f"a finite number ({unit})")
-    if positive and value <= 0:
-        raise InputError(name, value, f"a number > 0 ({unit})")
-    if nonnegative and value < 0:
-        raise InputError(name, value, f"a number >= 0 ({unit})")
-    return float(value)
-
-
-def _choice(table: dict, section: str, key: str, choices, default=_MISSING) -> str:
-    name = f"{section}.{key}"
-    value = table.get(key, default)
-    if value is _MISSING:
-        raise InputError(name, _MISSING, "one of " + ", ".join(choices) + "; the key is required")
-    if value not in choices:
-        close = difflib.get_close_matches(str(value), choices, n=1)
-        hint = f"did you mean {close[0]!r}?" if close else None
-        raise InputError(name, value, "one of " + ", ".join(choices), hint=hint)
-    return value
-
-
-def _integer(table: dict, section: str, key: str, default, *, low: int, high: int | None = None) -> int:
-    name = f"{section}.{key}"
-    value = table.get(key, default)
-    allowed = f"an integer >= {low}" if high is None else f"an integer from {low} to {high}"
-    if isinstance(value, bool) or not isinstance(value, int) or value < low or (high is not None and value > high):
-        raise InputError(name, value, allowed)
-    return value
+def _syntax_error(path: Path, text: str, exc: tomllib.TOMLDecodeError) -> InputError:
+    message = str(exc)
+    match = _TOML_POSITION.search(message)
+    reason = message[:match.start()] if match else message
+    reason = reason[:1].lower() + reason[1:]
+    if match and match.group(1):
+        line, column = int(match.group(1)), int(match.group(2))
+        lines = text.splitlines()
+        shown = lines[line - 1].strip() if 0 < line <= len(lines) else ""
+        error = InputError(f"{path} line {line}", _shown(shown), "valid TOML", hint=f"column {column}: {reason}")
+    else:
+        error = InputError(f"{path} end of file", _Shown("the end of the file"), "valid TOML", hint=reason)
+    error.source = str(path)  # type: ignore[attr-defined]
+    return error
 
 
 def parse_case(data: dict, source: str | None = None) -> Case:
-    """Validate a case given as a dict (the parsed TOML) and build a :class:`Case`."""
+    """Validate a case given as a dict (the parsed TOML) and build a :class:`Case`.
+
+    Raises :class:`~symbeam.errors.InputError` naming the field (``section.key``), the value
+    and what is allowed, for the first invalid, missing or unknown field.
+    """
     from .basis.modal import MAX_MODES
 
     _check_keys(None, data)
-    for section in ("beam", "vehicle", "motion", "model", "solver", "output"):
+    for section in SECTIONS:
         if section in data:
             _check_keys(section, data[section])
     for section in ("beam", "vehicle", "motion"):
         if section not in data:
             raise InputError(f"[{section}]", _MISSING, f"a [{section}] section with keys " + ", ".join(SCHEMA[section]))
-    gravity = _number(data, "case", "gravity", GRAVITY, unit="m/s^2", positive=True) if "gravity" in data else GRAVITY
+    gravity = _number(data, None, "gravity", GRAVITY, unit="m/s^2", positive=True)
     name = data.get("name", Path(source).stem if source else "case")
     if not isinstance(name, str):
-        raise InputError("name", name, "a string")
+        raise InputError("name", _shown(name), "a string")
     description = data.get("description", "")
     if not isinstance(description, str):
-        raise InputError("description", description, "a string")
+        raise InputError("description", _shown(description), "a string")
 
-    b = _check_keys("beam", data["beam"])
+    b = data["beam"]
     beam = Beam(
         length=_number(b, "beam", "length", unit="m", positive=True),
         youngs_modulus=_number(b, "beam", "youngs_modulus", unit="Pa", positive=True),
         second_moment=_number(b, "beam", "second_moment", unit="m^4", positive=True),
         mass_per_length=_number(b, "beam", "mass_per_length", unit="kg/m", positive=True),
         supports=_choice(b, "beam", "supports", SUPPORTS),
-        damping_ratio=_number(b, "beam", "damping_ratio", 0.0, unit="-", nonnegative=True),
+        damping_ratio=_check_number("beam.damping_ratio", b.get("damping_ratio", 0.0), unit="-", low=0.0, high=1.0,
+                                    low_open=False, high_open=True),
     )
 
-    v = _check_keys("vehicle", data["vehicle"])
+    v = data["vehicle"]
     kind = _choice(v, "vehicle", "type", VEHICLE_TYPES)
     if kind == "moving_mass":
         if "force" in v:
-            raise InputError("vehicle.force", v["force"], "no force for a moving_mass (give its mass, kg)")
+            raise InputError("vehicle.force", _shown(v["force"]), "no force for a moving_mass (give its mass, kg)",
+                             hint="or type = \"moving_force\"")
         axle = MovingMass(_number(v, "vehicle", "mass", unit="kg", positive=True),
                           _choice(v, "vehicle", "inertia", INERTIA, "full"))
     else:
         if "inertia" in v:
-            raise InputError("vehicle.inertia", v["inertia"], "no inertia for a moving_force (it has none)")
+            raise InputError("vehicle.inertia", _shown(v["inertia"]), "no inertia for a moving_force (it has none)",
+                             hint="or type = \"moving_mass\"")
         if ("force" in v) == ("mass" in v):
-            raise InputError("vehicle.force", v.get("force", _MISSING),
+            raise InputError("vehicle.force", _shown(v.get("force", _MISSING)),
                              "exactly one of vehicle.force (N) or vehicle.mass (kg, force = mass * gravity)")
-        force = _number(v, "vehicle", "force", unit="N", positive=True) if "force" in v else \
-            _number(v, "vehicle", "mass", unit="kg", positive=True) * gravity
+        if "force" in v:
+            force = _number(v, "vehicle", "force", unit="N", positive=True)
+        else:
+            mass = _number(v, "vehicle", "mass", unit="kg", positive=True)
+            force = mass * gravity
+            if not math.isfinite(force):
+                raise InputError("vehicle.mass", mass, "a value with mass * gravity finite (N)")
         axle = MovingForce(force)
 
-    m = _check_keys("motion", data["motion"])
+    m = data["motion"]
     motion = Motion(speed=_number(m, "motion", "speed", unit="m/s", positive=True),
                     acceleration=_number(m, "motion", "acceleration", 0.0, unit="m/s^2"),
                     after_exit=_number(m, "motion", "after_exit", 0.0, unit="s", nonnegative=True))
-    motion.check_exits(beam.length)
 
-    mo = _check_keys("model", data.get("model", {}))
+    mo = data.get("model", {})
     basis = _choice(mo, "model", "basis", BASES, "modal")
     modes = _integer(mo, "model", "modes", 6, low=1, high=MAX_MODES)
 
-    s = _check_keys("solver", data.get("solver", {}))
-    solver = SolverSettings(
-        method=_choice(s, "solver", "method", METHODS, "newmark"),
-        steps=_integer(s, "solver", "steps", 500, low=1),
-        beta=_number(s, "solver", "beta", 0.25, unit="-", positive=True),
-        gamma=_number(s, "solver", "gamma", 0.5, unit="-", positive=True),
-        rtol=_number(s, "solver", "rtol", 1e-8, unit="-", positive=True),
-        atol=_number(s, "solver", "atol", 1e-12, unit="m", positive=True),
-    )
-    if solver.beta > 0.5:
-        raise InputError("solver.beta", solver.beta, "0 < beta <= 1/2 (1/4: average acceleration)")
-    if solver.gamma > 1:
-        raise InputError("solver.gamma", solver.gamma, "0 < gamma <= 1 (1/2: no numerical damping)")
+    s = data.get("solver", {})
+    solver = SolverSettings(method=_choice(s, "solver", "method", METHODS, "newmark"),
+                            **{k: s[k] for k in ("steps", "beta", "gamma", "rtol", "atol") if k in s})
 
-    o = _check_keys("output", data.get("output", {}))
+    o = data.get("output", {})
     raw = o.get("points", [beam.length / 2])
     if not isinstance(raw, list) or not raw:
-        raise InputError("output.points", raw, "a non-empty list of positions x (m) with 0 <= x <= L")
-    points = []
+        raise InputError("output.points", _shown(raw),
+                         f"a non-empty list of positions x (m) with 0 <= x <= {beam.length:g}",
+                         hint=f"write a list: points = [{raw}]" if _is_real(raw) else None)
     for k, x in enumerate(raw):
-        if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
-            raise InputError(f"output.points[{k}]", x, "a number (m)")
-        if not 0 <= x <= beam.length:
-            raise InputError(f"output.points[{k}]", x, f"a position on the beam, 0 <= x <= {beam.length:g} m")
-        points.append(x)
+        _check_point(k, x, beam.length)
     return Case(beam=beam, vehicle=(axle,), motion=motion, modes=modes, basis=basis, solver=solver,
-                points=tuple(float(x) for x in points), point_labels=tuple(point_label(x) for x in points),
+                points=tuple(float(x) for x in raw), point_labels=tuple(point_label(x) for x in raw),
                 gravity=gravity, name=name, description=description, source=source)
