@@ -1,7 +1,11 @@
 """Command line: ``symbeam run | reproduce``.
 
-User errors (bad case files, bad arguments) print one line ``symbeam: error: ...`` and
-exit with status 2, without a traceback; solver failures exit with status 3.
+User errors (a bad case file, a bad argument, an output folder that cannot be written)
+print one line, ``symbeam: error: ...``, on stderr and exit with status 2, without a
+traceback; solver failures print ``symbeam: solver error: ...`` and exit with status 3;
+an interrupt (Ctrl-C) exits with status 130. Anything else is a bug in symbeam and keeps
+its traceback. :func:`main` returns the status instead of exiting, so it can be called
+from Python and tests.
 """
 
 from __future__ import annotations
@@ -13,22 +17,41 @@ from pathlib import Path
 
 from .errors import InputError, SolverError, SymbeamError
 
-__all__ = ["main", "run_case"]
+__all__ = ["main", "run_case", "EXIT_INPUT", "EXIT_SOLVER", "EXIT_INTERRUPT"]
+
+EXIT_INPUT = 2  #: a user error (bad case file or argument); also argparse's status
+EXIT_SOLVER = 3  #: a solver failed
+EXIT_INTERRUPT = 130  #: interrupted (SIGINT)
 
 log = logging.getLogger("symbeam")
 
 
+def _writable_folder(out: str | Path) -> Path:
+    """Create ``out`` (and parents) if missing; InputError naming ``--out`` if it cannot be."""
+    out = Path(out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError("--out", str(out), "a folder that can be created and written",
+                         hint=exc.strerror or str(exc)) from None
+    return out
+
+
 def run_case(case_path: str | Path, out: str | Path, *, method: str | None = None, steps: int | None = None,
              plots: bool = True) -> dict:
-    """Run one case file and write ``response.csv``, ``summary.json`` and plots into ``out``."""
+    """Run one case file and write ``response.csv``, ``summary.json`` and plots into ``out``.
+
+    ``method`` and ``steps`` override the case's ``[solver]`` values. Every input is checked
+    (and the output folder created) before any computation. Returns the summary (a dict).
+    """
     from dataclasses import replace
 
     from .cases import load_case
     from .export import summary, write_csv, write_summary
+    from .integrate import METHODS
 
     case = load_case(case_path)
     if method is not None:
-        from .integrate import METHODS
         if method not in METHODS:
             raise InputError("--method", method, "one of " + ", ".join(METHODS))
         case.solver = replace(case.solver, method=method)
@@ -36,34 +59,49 @@ def run_case(case_path: str | Path, out: str | Path, *, method: str | None = Non
         if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
             raise InputError("--steps", steps, "an integer >= 1")
         case.solver = replace(case.solver, steps=steps)
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    case.check()  # the overrides may break a whole-case rule (stability, size)
+    out = _writable_folder(out)
     response = case.run()
-    write_csv(response, out / "response.csv", case.points, case.point_labels)
-    write_summary(response, out / "summary.json", case.points, case.point_labels, case.name)
-    if plots:
-        from .plots import plot_contact_force, plot_deflection, save_figure
-        ax = None
-        for x, label in zip(case.points, case.point_labels):
-            ax = plot_deflection(response, x, ax=ax, label=f"x = {label} m")
-        save_figure(ax, out / "deflection.png", title=f"{case.name}: deflection")
-        for k, axle in enumerate(response.system.axles):
-            if axle.has_inertia:
-                name = "contact_force.png" if response.system.n_axles == 1 else f"contact_force_{k + 1}.png"
-                ax = plot_contact_force(response, k)
-                save_figure(ax, out / name, title=f"{case.name}: contact force")
+    try:
+        write_csv(response, out / "response.csv", case.points, case.point_labels)
+        write_summary(response, out / "summary.json", case.points, case.point_labels, case.name)
+        if plots:
+            _plots(case, response, out)
+    except OSError as exc:
+        raise InputError("--out", str(out), "a folder that can be written", hint=exc.strerror or str(exc)) from None
     return summary(response, case.points, case.point_labels, case.name)
 
 
+def _plots(case, response, out: Path) -> None:
+    from .plots import plot_contact_force, plot_deflection, save_figure
+    ax = None
+    for x, label in zip(case.points, case.point_labels):
+        ax = plot_deflection(response, x, ax=ax, label=f"x = {label} m")
+    save_figure(ax, out / "deflection.png", title=f"{case.name}: deflection")
+    for k, axle in enumerate(response.system.axles):
+        if axle.has_inertia:
+            name = "contact_force.png" if response.system.n_axles == 1 else f"contact_force_{k + 1}.png"
+            ax = plot_contact_force(response, k)
+            save_figure(ax, out / name, title=f"{case.name}: contact force")
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with a one-line error (no usage block): ``symbeam run: error: ... (see --help)``."""
+
+    def error(self, message: str):  # type: ignore[override]
+        self.exit(EXIT_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="symbeam", description="Beams crossed by moving wheels, derived in CasADi.")
+    p = _Parser(prog="symbeam", description="Beams crossed by moving wheels, derived in CasADi.")
     sub = p.add_subparsers(dest="command", required=True, metavar="{run,reproduce}")
     r = sub.add_parser("run", help="run one TOML case file",
-                       description="Run one case file; writes response.csv, summary.json and PNG plots into --out.")
-    r.add_argument("case", help="path to a TOML case file (schema: symbeam.cases)")
+                       description="Run one case file; writes response.csv, summary.json and PNG plots into --out. "
+                                   "Exit status: 0 done, 2 bad input, 3 solver failure.")
+    r.add_argument("case", help="path to a TOML case file (schema: symbeam.cases; errors: docs/errors.md)")
     r.add_argument("--out", required=True, help="output folder (created if missing)")
     r.add_argument("--method", help="override [solver] method: newmark, idas or cvodes")
-    r.add_argument("--steps", type=int, help="override [solver] steps")
+    r.add_argument("--steps", type=int, help="override [solver] steps (an integer >= 1)")
     r.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     rp = sub.add_parser("reproduce", help="reproduce a published study",
                         description="Reproduce a published study's figures and tables into --out.")
@@ -73,24 +111,37 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``symbeam`` command; returns the exit status."""
+    """Entry point of the ``symbeam`` command; returns the exit status (0, 2, 3 or 130)."""
     logging.basicConfig(level=logging.INFO, format="%(message)s")
-    args = _parser().parse_args(argv)
+    try:
+        args = _parser().parse_args(argv)
+    except SystemExit as exc:  # --help (0) or a usage error (2), already printed
+        return exc.code if isinstance(exc.code, int) else EXIT_INPUT
     try:
         if args.command == "run":
             result = run_case(args.case, args.out, method=args.method, steps=args.steps, plots=not args.no_plots)
             print(f"wrote {args.out}/response.csv and summary.json ({result['samples']} samples)")
         else:
             from .reproduce import reproduce
-            written = reproduce(args.study, Path(args.out))
+            out = _writable_folder(args.out)
+            written = reproduce(args.study, out)
             print(f"wrote {len(written)} files into {args.out}")
     except SolverError as exc:
-        print(f"symbeam: solver error: {exc}", file=sys.stderr)
-        return 3
+        print(f"symbeam: solver error: {_one_line(exc)}", file=sys.stderr)
+        return EXIT_SOLVER
     except SymbeamError as exc:
-        print(f"symbeam: error: {exc}", file=sys.stderr)
-        return 2
+        source = getattr(exc, "source", None)
+        where = f"{source}: " if source and not str(exc).startswith(str(source)) else ""
+        print(f"symbeam: error: {where}{_one_line(exc)}", file=sys.stderr)
+        return EXIT_INPUT
+    except KeyboardInterrupt:
+        print("symbeam: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPT
     return 0
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split())
 
 
 if __name__ == "__main__":  # pragma: no cover
