@@ -10,11 +10,12 @@ Where F_k < 0 a rigid contact would have to pull: a real wheel would separate th
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import SolverError
+from .errors import InputError, SolverError
 from .system import System
 
 __all__ = ["Response", "negative_intervals"]
@@ -86,12 +87,20 @@ class Response:
     _axles: tuple | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
+        bad_time = ~np.isfinite(self.time)
+        if bad_time.any():
+            k = int(np.argmax(bad_time))
+            raise SolverError(self.method, f"non-finite time t = {self.time[k]!r} s at sample {k} (the exit time T "
+                              "from the parameters length, speed and acceleration is not finite)")
+        first = {}  # earliest non-finite sample of each of q, qd, qdd
         for name in ("q", "qd", "qdd"):
-            values = getattr(self, name)
-            bad = ~np.isfinite(values)
+            bad = ~np.isfinite(getattr(self, name))
             if bad.any():
-                k = int(np.argmax(bad.any(axis=0)))
-                raise SolverError(self.method, f"non-finite generalised coordinate {name} at t = {self.time[k]:.6g} s")
+                first[name] = int(np.argmax(bad.any(axis=0)))
+        if first:
+            name = min(first, key=first.get)
+            raise SolverError(self.method, f"non-finite generalised coordinate {name} at t = "
+                              f"{self.time[first[name]]:.6g} s")
 
     @property
     def exit_time(self) -> float:
@@ -112,9 +121,17 @@ class Response:
         return self._field(x)[1]
 
     def _field(self, x: float):
+        length = float(self.p[self.system.parameter_names.index("length")])
+        if isinstance(x, bool) or not isinstance(x, numbers.Real) or not 0 <= x <= length * (1 + 1e-9):
+            raise InputError("x", x, f"a position on the beam, 0 <= x <= {length:g} (m)")
         f = self.system.field.map(self.n_samples)
-        v, m = f(float(x), self.q, self.p)
-        return np.asarray(v).ravel(), np.asarray(m).ravel()
+        v, m = (np.asarray(o).ravel() for o in f(float(x), self.q, self.p))
+        for name, values in (("deflection", v), ("bending moment", m)):
+            bad = ~np.isfinite(values)
+            if bad.any():
+                k = int(np.argmax(bad))
+                raise SolverError(self.method, f"non-finite {name} at x = {float(x):g} m at t = {self.time[k]:.6g} s")
+        return v, m
 
     # -- axles -------------------------------------------------------------------------
     def _axle_outputs(self):
