@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, SolverError
 from ..response import Response
 from ..system import System
 from .newmark import newmark_function
@@ -32,7 +32,11 @@ def after_exit_steps(system: System, steps: int, p=None) -> int:
         return 0
     p = system.defaults if p is None else p
     h = float(system.exit_time(p)) / steps
-    return int(math.ceil(after / h - 1e-9))
+    count = after / h if math.isfinite(h) and h > 0 else math.nan
+    if not math.isfinite(count):
+        raise SolverError("simulate", f"time step h = T / steps = {h!r} s, from the exit time T of the parameters "
+                          "(length, speed, acceleration), is not a finite number > 0")
+    return int(math.ceil(count - 1e-9))
 
 
 def simulate(system: System, *, method: str = "newmark", steps: int = 500, params=None,
