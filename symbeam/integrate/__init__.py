@@ -60,6 +60,13 @@ def simulate(system: System, *, method: str = "newmark", steps: int = 500, param
     if method not in METHODS:
         raise InputError("solver.method", method, "one of " + ", ".join(METHODS))
     p = system.defaults if params is None else np.asarray(params, dtype=float).ravel()
+    if p.shape != system.defaults.shape:
+        raise InputError("params", f"{p.size} values", f"{system.defaults.size} values, in the order of "
+                         "system.parameter_names: " + ", ".join(system.parameter_names))
+    exit_time = float(system.exit_time(p))
+    if not (math.isfinite(exit_time) and exit_time > 0):
+        raise SolverError("simulate", f"exit time T = {exit_time!r} s from the parameters (length, speed, "
+                          "acceleration) is not a finite number > 0")
     n_after = after_exit_steps(system, steps, p) if isinstance(steps, int) and steps >= 1 else 0
     if method == "newmark":
         f = newmark_function(system, steps, after_exit_steps=n_after, beta=beta, gamma=gamma, solve=solve)
