@@ -94,7 +94,7 @@ class _Parser(argparse.ArgumentParser):
 
 def _parser() -> argparse.ArgumentParser:
     p = _Parser(prog="symbeam", description="Beams crossed by moving wheels, derived in CasADi.")
-    sub = p.add_subparsers(dest="command", required=True, metavar="{run,reproduce}")
+    sub = p.add_subparsers(dest="command", required=True, metavar="{run,reproduce,codegen}")
     r = sub.add_parser("run", help="run one TOML case file",
                        description="Run one case file; writes response.csv, summary.json and PNG plots into --out. "
                                    "Exit status: 0 done, 2 bad input, 3 solver failure.")
@@ -107,6 +107,20 @@ def _parser() -> argparse.ArgumentParser:
                         description="Reproduce a published study's figures and tables into --out.")
     rp.add_argument("study", help="study name: bowe2008")
     rp.add_argument("--out", required=True, help="output folder (created if missing)")
+    cg = sub.add_parser("codegen", help="generate C code, a library and a program for a case",
+                        description="Generate C code (CasADi) for the case's Newmark traversal with every parameter "
+                                    "an input; build libtraversal.so and the standalone program `traversal` "
+                                    "(reads parameters, writes CSV) into --out, with a Makefile and README.md. "
+                                    "IDAS and CVODES cannot be generated.")
+    cg.add_argument("case", help="path to a TOML case file")
+    cg.add_argument("--out", required=True, help="output folder (created if missing)")
+    cg.add_argument("--steps", type=int, help="override [solver] steps (an integer >= 1)")
+    cg.add_argument("--jacobian", action="store_true",
+                    help="also generate the Jacobian of the deflection history w.r.t. the parameters")
+    cg.add_argument("--sweep", type=int, default=0, metavar="N",
+                    help="also generate a sweep of N traversals per call (peak deflections)")
+    cg.add_argument("--cflags", help="compiler flags (default: -O3 -fno-math-errno -ffp-contract=off)")
+    cg.add_argument("--no-build", action="store_true", help="write the sources only; do not compile")
     return p
 
 
@@ -121,6 +135,14 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "run":
             result = run_case(args.case, args.out, method=args.method, steps=args.steps, plots=not args.no_plots)
             print(f"wrote {args.out}/response.csv and summary.json ({result['samples']} samples)")
+        elif args.command == "codegen":
+            import shlex
+
+            from .codegen import DEFAULT_FLAGS, codegen_case
+            flags = DEFAULT_FLAGS if args.cflags is None else tuple(shlex.split(args.cflags))
+            written = codegen_case(args.case, _writable_folder(args.out), steps=args.steps, jacobian=args.jacobian,
+                                   sweep=args.sweep, build=not args.no_build, flags=flags)
+            print(f"wrote {', '.join(sorted(p.name for p in written.values()))} into {args.out}")
         else:
             from .reproduce import reproduce
             out = _writable_folder(args.out)

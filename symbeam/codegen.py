@@ -1,0 +1,671 @@
+"""C code generation: compiled traversals, a shared library and a standalone executable.
+
+The traversal is the Newmark-beta simulation of :func:`symbeam.integrate.newmark.newmark_function`,
+one CasADi Function of the parameter vector p (``system.parameter_names``: beam properties,
+gravity, speed, acceleration, axle loads; SI units). This module wraps it with its outputs,
+
+    p -> (time, wheel position X_k, deflection v(x_j, t), bending moment EI v''(x_j, t),
+          wheel acceleration d2Y_k/dt2, contact force F_k)        (one column per sample),
+
+so that the outputs are part of the generated code, and derives from it the Jacobian of the
+deflection history with respect to p and a sweep over many parameter vectors (``map``).
+CasADi's :class:`casadi.CodeGenerator` writes C; the system C compiler builds a shared
+library, cached on disk and loaded back with :func:`casadi.external`. The same C, compiled
+with ``codegen_main.c``, is a standalone program that reads parameters and writes CSV.
+
+Limits
+------
+- Only the Newmark integrator can be generated: IDAS and CVODES (SUNDIALS) are adaptive C
+  libraries that CasADi calls, not code it can write out. Asking for them raises InputError.
+- The number of samples is fixed when the code is generated (``steps`` over the traversal
+  plus ``after_exit_steps``, whose length scales with the traversal time T(p)); the output
+  points x_j (m, from the left support) are fixed too. Everything in p stays an input.
+- Without a C compiler (``$CC``, else ``cc``, ``gcc``, ``clang`` on the PATH) the compiled
+  Functions fall back to CasADi's virtual machine with a :class:`CompilerWarning`.
+
+Cache: ``$SYMBEAM_CACHE`` or ``~/.cache/symbeam``; one folder per library, named by the
+SHA-256 of the serialised Function, the CasADi version, the compiler and its flags. A
+``meta.json`` written last (atomically, with the library's own SHA-256) marks a complete
+entry; an entry that does not match is rebuilt.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import shlex
+import shutil
+import subprocess
+import tempfile
+import warnings
+from collections.abc import Sequence
+from pathlib import Path
+
+import casadi as ca
+
+from .errors import InputError, SolverError
+from .system import System
+
+__all__ = ["CompilerWarning", "RESPONSE_OUTPUTS", "CSV_OUTPUTS", "DEFAULT_FLAGS", "CODEGEN_METHODS", "find_compiler",
+           "cache_directory", "check_generable", "compile_function", "response_function", "jacobian_function",
+           "sweep_function", "compiled_traversal", "compiled_jacobian", "compiled_sweep", "write_standalone",
+           "codegen_case", "build_commands"]
+
+#: every output :func:`response_function` can produce (rows: axles, output points or 1)
+RESPONSE_OUTPUTS = ("time", "wheel_position", "deflection", "bending_moment", "wheel_acceleration", "contact_force",
+                    "deflection_min", "deflection_max")
+#: the outputs of ``response.csv`` (:mod:`symbeam.export`), in its column order
+CSV_OUTPUTS = ("time", "wheel_position", "deflection", "bending_moment", "wheel_acceleration", "contact_force")
+#: compiler flags of the shared library and the executable. ``-fno-math-errno`` lets the compiler
+#: merge repeated sin/cos/exp calls (it changes no result); ``-ffp-contract=off`` forbids fused
+#: multiply-adds, so the compiled code rounds exactly as CasADi's virtual machine does
+DEFAULT_FLAGS = ("-O3", "-fno-math-errno", "-ffp-contract=off")
+#: integrators that can be code-generated
+CODEGEN_METHODS = ("newmark",)
+#: CasADi Function classes that cannot be code-generated (SUNDIALS and the integrator plugins)
+_NOT_GENERABLE = ("CvodesInterface", "IdasInterface", "KinsolInterface", "RungeKutta", "Collocation")
+_CACHE_FORMAT = 1
+_BASENAME = "traversal"  #: file names of the standalone folder: traversal.c, libtraversal.so, traversal, ...
+_UNITS = {"length": "m", "youngs_modulus": "Pa", "second_moment": "m^4", "mass_per_length": "kg/m",
+          "gravity": "m/s^2", "speed": "m/s", "force": "N", "mass": "kg"}
+
+
+class CompilerWarning(UserWarning):
+    """No C compiler was found: the Function runs in CasADi's virtual machine instead."""
+
+
+# -- compiler and cache --------------------------------------------------------------------
+def find_compiler() -> str | None:
+    """The C compiler: ``$CC`` if set (None if it is not found), else ``cc``, ``gcc`` or ``clang``."""
+    env = os.environ.get("CC")
+    if env:
+        words = shlex.split(env)
+        return shutil.which(words[0]) if words else None
+    for name in ("cc", "gcc", "clang"):
+        path = shutil.which(name)
+        if path:
+            return path
+    return None
+
+
+def cache_directory(cache_dir: str | os.PathLike | None = None) -> Path:
+    """The cache folder: ``cache_dir`` if given, else ``$SYMBEAM_CACHE``, else ``~/.cache/symbeam``."""
+    if cache_dir is not None:
+        return Path(cache_dir)
+    env = os.environ.get("SYMBEAM_CACHE")
+    return Path(env) if env else Path.home() / ".cache" / "symbeam"
+
+
+def check_generable(function: ca.Function) -> None:
+    """Raise InputError if ``function`` calls something CasADi cannot generate C for (IDAS, CVODES)."""
+    if not isinstance(function, ca.Function):
+        raise InputError("function", function, "a casadi.Function")
+    found = [g for g in [function, *function.find_functions()] if g.class_name() in _NOT_GENERABLE]
+    if found:
+        g = found[0]
+        raise InputError("function", function.name(), "a Function CasADi can generate C code for",
+                         hint=f"it calls {g.name()!r} ({g.class_name()}): IDAS, CVODES and the other integrator "
+                              "plugins cannot be code-generated; use the Newmark integrator (method = \"newmark\")")
+
+
+def _check_flags(flags) -> tuple[str, ...]:
+    if isinstance(flags, str) or not all(isinstance(f, str) for f in flags):
+        raise InputError("flags", flags, "a sequence of compiler flags (strings), e.g. ('-O3',)")
+    return tuple(flags)
+
+
+def _run(command: list[str], cwd: Path) -> None:
+    result = subprocess.run(command, cwd=cwd, capture_output=True, text=True)
+    if result.returncode != 0:
+        tail = (result.stderr or result.stdout).strip().splitlines()[-20:]
+        raise SolverError("C compiler", f"`{shlex.join(command)}` failed: " + "\n".join(tail),
+                          status=str(result.returncode))
+
+
+def _generate(functions: Sequence[ca.Function], directory: Path, basename: str) -> tuple[Path, Path]:
+    """Write ``basename.c`` and ``basename.h`` for ``functions`` into ``directory``."""
+    for f in functions:
+        check_generable(f)
+    generator = ca.CodeGenerator(basename + ".c", {"with_header": True, "verbose": False})
+    for f in functions:
+        generator.add(f)
+    generator.generate(str(directory) + os.sep)
+    return directory / f"{basename}.c", directory / f"{basename}.h"
+
+
+def _library_command(compiler: str, flags, source: str, library: str) -> list[str]:
+    return [compiler, *flags, "-fPIC", "-shared", source, "-o", library, "-lm"]
+
+
+def _standalone_commands(compiler: str, flags) -> list[list[str]]:
+    """Compile the generated C once (position independent), then link the library and the program."""
+    b = _BASENAME
+    return [[compiler, *flags, "-fPIC", "-c", f"{b}.c", "-o", f"{b}.o"],
+            [compiler, "-shared", f"{b}.o", "-o", f"lib{b}.so", "-lm"],
+            [compiler, *flags, f"{b}_main.c", f"{b}.o", "-o", b, "-lm"]]
+
+
+def _sha256_file(path: Path) -> str:
+    digest = hashlib.sha256()
+    with path.open("rb") as fh:
+        for chunk in iter(lambda: fh.read(1 << 20), b""):
+            digest.update(chunk)
+    return digest.hexdigest()
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+    try:
+        with os.fdopen(fd, "w") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _entry_is_valid(entry: Path, key: str, library: Path) -> bool:
+    try:
+        meta = json.loads((entry / "meta.json").read_text())
+        return (meta.get("key") == key and meta.get("casadi") == ca.__version__
+                and meta.get("format") == _CACHE_FORMAT and library.is_file()
+                and meta.get("library_sha256") == _sha256_file(library))
+    except (OSError, ValueError, AttributeError):
+        return False
+
+
+def cached_library(function: ca.Function, *, cache_dir: str | os.PathLike | None = None,
+                   flags: Sequence[str] = DEFAULT_FLAGS, compiler: str | None = None) -> Path:
+    """Build (or find in the cache) the shared library of ``function``; returns its path.
+
+    Raises InputError if the Function cannot be generated, SolverError if no compiler is
+    found or compilation fails. :func:`compile_function` is the loading counterpart.
+    """
+    check_generable(function)
+    flags = _check_flags(flags)
+    compiler = compiler or find_compiler()
+    if compiler is None:
+        raise SolverError("C compiler", "none found (set $CC or install cc, gcc or clang)")
+    name = function.name()
+    digest = hashlib.sha256()
+    for part in (function.serialize(), ca.__version__, compiler, " ".join(flags), str(_CACHE_FORMAT)):
+        digest.update(part.encode())
+        digest.update(b"\0")
+    key = digest.hexdigest()
+    root = cache_directory(cache_dir)
+    entry = root / f"{name}-{key[:24]}"
+    library = entry / f"{name}.so"
+    if _entry_is_valid(entry, key, library):
+        return library
+    entry.mkdir(parents=True, exist_ok=True)
+    (entry / "meta.json").unlink(missing_ok=True)  # from here on the entry is incomplete
+    with tempfile.TemporaryDirectory(dir=root, prefix=".build-") as tmp:
+        tmp_dir = Path(tmp)
+        source, _ = _generate([function], tmp_dir, name)
+        _run(_library_command(compiler, flags, source.name, f"{name}.so"), tmp_dir)
+        for produced in (f"{name}.c", f"{name}.h", f"{name}.so"):
+            os.replace(tmp_dir / produced, entry / produced)
+    meta = {"key": key, "name": name, "casadi": ca.__version__, "format": _CACHE_FORMAT, "compiler": compiler,
+            "flags": list(flags), "library_sha256": _sha256_file(library)}
+    _write_atomic(entry / "meta.json", json.dumps(meta, indent=2) + "\n")
+    return library
+
+
+def compile_function(function: ca.Function, *, cache_dir: str | os.PathLike | None = None,
+                     flags: Sequence[str] = DEFAULT_FLAGS, compiler: str | None = None) -> ca.Function:
+    """The compiled equivalent of ``function``: generated C, built, cached and loaded back.
+
+    Parameters
+    ----------
+    function
+        Any CasADi Function that can be code-generated (not one calling IDAS or CVODES).
+    cache_dir
+        Cache folder (default ``$SYMBEAM_CACHE`` or ``~/.cache/symbeam``).
+    flags
+        Compiler flags (default :data:`DEFAULT_FLAGS`; ``-fPIC -shared -lm`` are added).
+    compiler
+        Path of the C compiler (default :func:`find_compiler`).
+
+    Returns
+    -------
+    casadi.Function
+        A Function with the same name, inputs and outputs, evaluated by the compiled library,
+        or ``function`` itself, with a :class:`CompilerWarning`, when no compiler is found.
+    """
+    check_generable(function)
+    flags = _check_flags(flags)
+    compiler = compiler or find_compiler()
+    if compiler is None:
+        warnings.warn(f"no C compiler found (set $CC or install cc, gcc or clang): {function.name()!r} runs in "
+                      "CasADi's virtual machine, uncompiled", CompilerWarning, stacklevel=2)
+        return function
+    library = cached_library(function, cache_dir=cache_dir, flags=flags, compiler=compiler)
+    try:
+        return ca.external(function.name(), str(library.resolve()))
+    except RuntimeError:
+        # a library that passed the checksum but does not load: rebuild it once
+        (library.parent / "meta.json").unlink(missing_ok=True)
+        library = cached_library(function, cache_dir=cache_dir, flags=flags, compiler=compiler)
+        return ca.external(function.name(), str(library.resolve()))
+
+
+# -- the Functions that are generated --------------------------------------------------------
+def _check_method(method: str) -> None:
+    if method in ("idas", "cvodes"):
+        raise InputError("solver.method", method, "newmark (the only integrator that can be code-generated)",
+                         hint="IDAS and CVODES are SUNDIALS' adaptive solvers, which CasADi calls as a library "
+                              "and cannot write out as C code")
+    if method not in CODEGEN_METHODS:
+        raise InputError("solver.method", method, "newmark (the only integrator that can be code-generated)")
+
+
+def _check_points(system: System, points) -> tuple[float, ...]:
+    length = system.beam.length
+    if points is None:
+        return (length / 2,)
+    if isinstance(points, (int, float)):
+        points = (points,)
+    points = tuple(points)
+    if not points:
+        raise InputError("output.points", points, "a non-empty list of positions x (m) with 0 <= x <= L")
+    for k, x in enumerate(points):
+        if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) or not 0 <= x <= length:
+            raise InputError(f"output.points[{k}]", x, f"a position on the beam, 0 <= x <= {length:g} m")
+    return tuple(float(x) for x in points)
+
+
+def _check_outputs(outputs) -> tuple[str, ...]:
+    outputs = (outputs,) if isinstance(outputs, str) else tuple(outputs)
+    if not outputs or len(set(outputs)) != len(outputs) or any(o not in RESPONSE_OUTPUTS for o in outputs):
+        raise InputError("outputs", outputs, "distinct names among " + ", ".join(RESPONSE_OUTPUTS))
+    return outputs
+
+
+def _steps_after(system: System, steps: int, after_exit_steps: int | None) -> int:
+    if after_exit_steps is not None:
+        return after_exit_steps
+    if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
+        raise InputError("solver.steps", steps, "an integer >= 1")
+    from .integrate import after_exit_steps as count
+    return count(system, steps)
+
+
+def response_function(system: System, steps: int = 500, points=None, *, outputs=CSV_OUTPUTS,
+                      after_exit_steps: int | None = None, beta: float = 0.25, gamma: float = 0.5,
+                      solve: str = "structured", method: str = "newmark",
+                      name: str = "symbeam_response") -> ca.Function:
+    """The traversal with its outputs, as one Function of the parameter vector.
+
+    Parameters
+    ----------
+    system
+        The built system; p is ordered as ``system.parameter_names`` (SI units).
+    steps
+        Newmark steps over the traversal [0, T].
+    points
+        Output positions x (m, from the left support; default mid-span), fixed in the Function.
+    outputs
+        Names among :data:`RESPONSE_OUTPUTS`, in the order wanted (default :data:`CSV_OUTPUTS`).
+        With S = steps + after_exit_steps + 1 samples: ``time`` (1 x S, s), ``wheel_position``,
+        ``wheel_acceleration``, ``contact_force`` (axles x S; m, m/s^2, N), ``deflection`` (m),
+        ``bending_moment`` (N m) (points x S), ``deflection_min``, ``deflection_max`` (points x 1, m).
+    after_exit_steps
+        Free-vibration steps after the exit (default: those covering ``system.motion.after_exit``
+        at the case's speed).
+    beta, gamma, solve
+        Newmark parameters and linear solve, as in :func:`symbeam.integrate.newmark.newmark_function`.
+    method
+        Must be ``"newmark"``; ``"idas"`` and ``"cvodes"`` raise InputError (no code generation).
+    name
+        Function name (a C identifier; the symbol of the generated C function).
+
+    Returns
+    -------
+    casadi.Function
+        ``name``: p -> outputs, all dense.
+    """
+    _check_method(method)
+    outputs = _check_outputs(outputs)
+    points = _check_points(system, points)
+    n_after = _steps_after(system, steps, after_exit_steps)
+    from .integrate.newmark import newmark_function
+    traversal = newmark_function(system, steps, after_exit_steps=n_after, beta=beta, gamma=gamma, solve=solve)
+    samples = steps + n_after + 1
+    p = ca.MX.sym("p", system.p.shape[0])
+    time, q, qd, qdd = traversal(p)
+    values = {"time": time}
+    if {"deflection", "bending_moment", "deflection_min", "deflection_max"} & set(outputs):
+        # v(x_j) = Phi_j(p) q and EI v''(x_j) = Psi_j(p) q: the shapes at the points, once per traversal
+        qs = ca.SX.sym("q", system.n_dof)
+        fields = [system.field(x, qs, system.p) for x in points]
+        shapes = ca.Function("output_shapes", [system.p],
+                             [ca.densify(ca.jacobian(ca.vertcat(*[v for v, _ in fields]), qs)),
+                              ca.densify(ca.jacobian(ca.vertcat(*[m for _, m in fields]), qs))])
+        phi, psi = shapes(p)
+        values["deflection"] = phi @ q
+        values["bending_moment"] = psi @ q
+        deflection = values["deflection"]
+        values["deflection_min"] = ca.vertcat(*[ca.mmin(deflection[j, :]) for j in range(len(points))])
+        values["deflection_max"] = ca.vertcat(*[ca.mmax(deflection[j, :]) for j in range(len(points))])
+    if {"wheel_position", "wheel_acceleration", "contact_force"} & set(outputs):
+        position, _, acceleration, force = system.axle_outputs.map(samples)(time, q, qd, qdd, p)
+        values.update(wheel_position=position, wheel_acceleration=acceleration, contact_force=force)
+    return ca.Function(name, [p], [ca.densify(values[o]) for o in outputs], ["p"], list(outputs))
+
+
+def jacobian_function(system: System, steps: int = 500, points=None, *, after_exit_steps: int | None = None,
+                      beta: float = 0.25, gamma: float = 0.5, solve: str = "structured", method: str = "newmark",
+                      name: str = "symbeam_jacobian") -> ca.Function:
+    """p -> (deflection, d vec(deflection) / dp): the deflection history at the points and its Jacobian.
+
+    ``deflection`` is (points x S) in m; the Jacobian is (points * S x n_p), rows in the
+    column-major order of ``deflection`` (point fastest), columns as ``system.parameter_names``
+    (units m per unit of each parameter). Arguments as in :func:`response_function`.
+    """
+    response = response_function(system, steps, points, outputs=("deflection",), after_exit_steps=after_exit_steps,
+                                 beta=beta, gamma=gamma, solve=solve, method=method, name=f"{name}_response")
+    p = ca.MX.sym("p", system.p.shape[0])
+    deflection = response(p)
+    jac = ca.densify(ca.jacobian(ca.vec(deflection), p))
+    return ca.Function(name, [p], [deflection, jac], ["p"], ["deflection", "jacobian"])
+
+
+def sweep_function(system: System, steps: int = 500, points=None, count: int = 100, *,
+                   outputs=("deflection_min", "deflection_max"), after_exit_steps: int | None = None,
+                   beta: float = 0.25, gamma: float = 0.5, solve: str = "structured", method: str = "newmark",
+                   name: str = "symbeam_sweep") -> ca.Function:
+    """``count`` traversals in one call: P (n_p x count) -> each output, side by side.
+
+    Column i of P is one parameter vector (e.g. the case's, with ``speed`` varied); output o
+    of :func:`response_function` (r x c per traversal) comes back as r x (c * count), traversal
+    i in columns i*c .. (i+1)*c - 1. The number of samples is the same for every column, so
+    ``after_exit_steps`` is fixed (default: as for the case's speed). The default outputs are
+    the extreme deflections (m) at each point: a speed sweep of peaks without the histories.
+    """
+    if isinstance(count, bool) or not isinstance(count, int) or count < 1:
+        raise InputError("count", count, "an integer >= 1 (traversals per call)")
+    response = response_function(system, steps, points, outputs=outputs, after_exit_steps=after_exit_steps,
+                                 beta=beta, gamma=gamma, solve=solve, method=method, name=f"{name}_response")
+    mapped = response.map(count)
+    p = ca.MX.sym("p", system.p.shape[0], count)
+    return ca.Function(name, [p], mapped.call([p]), ["p"], list(response.name_out()))
+
+
+def compiled_traversal(system: System, steps: int = 500, points=None, *, outputs=CSV_OUTPUTS,
+                       cache_dir: str | os.PathLike | None = None, flags: Sequence[str] = DEFAULT_FLAGS,
+                       **options) -> ca.Function:
+    """:func:`response_function`, compiled (see :func:`compile_function`); ``options`` go to the former."""
+    return compile_function(response_function(system, steps, points, outputs=outputs, **options),
+                            cache_dir=cache_dir, flags=flags)
+
+
+def compiled_jacobian(system: System, steps: int = 500, points=None, *,
+                      cache_dir: str | os.PathLike | None = None, flags: Sequence[str] = DEFAULT_FLAGS,
+                      **options) -> ca.Function:
+    """:func:`jacobian_function`, compiled."""
+    return compile_function(jacobian_function(system, steps, points, **options), cache_dir=cache_dir, flags=flags)
+
+
+def compiled_sweep(system: System, steps: int = 500, points=None, count: int = 100, *,
+                   cache_dir: str | os.PathLike | None = None, flags: Sequence[str] = DEFAULT_FLAGS,
+                   **options) -> ca.Function:
+    """:func:`sweep_function`, compiled."""
+    return compile_function(sweep_function(system, steps, points, count, **options), cache_dir=cache_dir,
+                            flags=flags)
+
+
+# -- the standalone program --------------------------------------------------------------------
+def build_commands(flags: Sequence[str] = DEFAULT_FLAGS, compiler: str = "cc") -> list[str]:
+    """The shell commands, run inside the output folder, that build the library and the program."""
+    return [shlex.join(c) for c in _standalone_commands(compiler, _check_flags(flags))]
+
+
+def _c_string(text: str) -> str:
+    return json.dumps(text)  # a JSON string of printable text is a valid C string literal
+
+
+def _c_double(value: float) -> str:
+    if math.isinf(value):
+        return "INFINITY" if value > 0 else "-INFINITY"
+    return repr(float(value))
+
+
+def _parameter_bounds(name: str) -> tuple[float, bool, float, bool, str]:
+    """(low, low open, high, high open, allowed in words) of a parameter, as symbeam validates it."""
+    base = name.rsplit("_", 1)[0] if name.rsplit("_", 1)[-1].isdigit() else name
+    if base == "damping_ratio":
+        return 0.0, False, 1.0, True, "a number with 0 <= damping_ratio < 1 (-)"
+    if base == "acceleration":
+        return -math.inf, False, math.inf, False, "a finite number (m/s^2) with which the vehicle leaves the beam"
+    if base in _UNITS:
+        return 0.0, True, math.inf, False, f"a number > 0 ({_UNITS[base]})"
+    return -math.inf, False, math.inf, False, "a finite number"
+
+
+def _columns(system: System, outputs: tuple[str, ...], labels: Sequence[str]) -> list[tuple[str, int, int]]:
+    """(name, output index, row) of each CSV column, named as in :mod:`symbeam.export`."""
+    n = system.n_axles
+
+    def axle(base: str, unit: str, k: int) -> str:
+        return f"{base} [{unit}]" if n == 1 else f"{base} {k + 1} [{unit}]"
+
+    index = {o: i for i, o in enumerate(outputs)}
+    columns = [("time [s]", index["time"], 0)]
+    columns += [(axle("wheel position", "m", k), index["wheel_position"], k) for k in range(n)]
+    for j, label in enumerate(labels):
+        columns.append((f"deflection x={label} [m]", index["deflection"], j))
+        columns.append((f"bending moment x={label} [N m]", index["bending_moment"], j))
+    for k, a in enumerate(system.axles):
+        if a.has_inertia:
+            columns.append((axle("wheel acceleration", "m/s2", k), index["wheel_acceleration"], k))
+            columns.append((axle("contact force", "N", k), index["contact_force"], k))
+    return columns
+
+
+def _case_header(system: System, response: ca.Function, columns, *, case_name: str, steps: int,
+                 after_exit_steps: int) -> str:
+    names = system.parameter_names
+    bounds = [_parameter_bounds(n) for n in names]
+    fn = response.name()
+    samples = steps + after_exit_steps + 1
+
+    def array(ctype: str, name: str, items) -> str:
+        return f"static const {ctype} {name}[] = {{{', '.join(items)}}};\n"
+
+    def index(name: str) -> int:
+        return names.index(name) if name in names else -1
+
+    lines = ["/* Generated by symbeam.codegen: what traversal_main.c needs to know about this case. */\n",
+             "#ifndef TRAVERSAL_CASE_H\n#define TRAVERSAL_CASE_H\n", f'#include "{_BASENAME}.h"\n\n',
+             f"#define SB_PROGRAM {_c_string(_BASENAME)}\n", f"#define SB_CASE_NAME {_c_string(case_name)}\n"]
+    for macro, suffix in (("EVAL", ""), ("WORK", "_work"), ("CHECKOUT", "_checkout"), ("RELEASE", "_release"),
+                          ("INCREF", "_incref"), ("DECREF", "_decref")):
+        lines.append(f"#define SB_{macro} {fn}{suffix}\n")
+    lines += [f"#define SB_STEPS {steps}\n", f"#define SB_AFTER_EXIT_STEPS {after_exit_steps}\n",
+              f"#define SB_N_SAMPLES {samples}\n\n", f"#define SB_N_PARAMETERS {len(names)}\n",
+              array("char *const", "sb_parameter_names", [_c_string(n) for n in names]),
+              array("double", "sb_parameter_defaults", [_c_double(v) for v in system.defaults]),
+              array("double", "sb_parameter_low", [_c_double(b[0]) for b in bounds]),
+              array("int", "sb_parameter_low_open", [str(int(b[1])) for b in bounds]),
+              array("double", "sb_parameter_high", [_c_double(b[2]) for b in bounds]),
+              array("int", "sb_parameter_high_open", [str(int(b[3])) for b in bounds]),
+              array("char *const", "sb_parameter_allowed", [_c_string(b[4]) for b in bounds]),
+              f"#define SB_INDEX_LENGTH {index('length')}\n", f"#define SB_INDEX_SPEED {index('speed')}\n",
+              f"#define SB_INDEX_ACCELERATION {index('acceleration')}\n",
+              f"#define SB_MAX_OFFSET {_c_double(max(a.offset for a in system.axles))}\n\n",
+              f"#define SB_N_OUTPUTS {response.n_out()}\n",
+              array("char *const", "sb_output_names", [_c_string(o) for o in response.name_out()]),
+              array("int", "sb_output_rows", [str(response.size1_out(i)) for i in range(response.n_out())]),
+              f"#define SB_N_COLUMNS {len(columns)}\n",
+              array("char *const", "sb_column_names", [_c_string(c[0]) for c in columns]),
+              array("int", "sb_column_output", [str(c[1]) for c in columns]),
+              array("int", "sb_column_row", [str(c[2]) for c in columns]),
+              "\n#endif\n"]
+    return "".join(lines)
+
+
+def _readme(*, case_name: str, system: System, steps: int, after_exit_steps: int, commands: list[str],
+            functions: Sequence[ca.Function], columns) -> str:
+    b = _BASENAME
+    fn_lines = "\n".join(f"- `{f.name()}`: " + ", ".join(f"{f.name_in(i)} ({f.size1_in(i)} x {f.size2_in(i)})"
+                                                          for i in range(f.n_in())) + " -> " +
+                         ", ".join(f"{f.name_out(i)} ({f.size1_out(i)} x {f.size2_out(i)})" for i in range(f.n_out()))
+                         for f in functions)
+    params = "\n".join(f"| `{n}` | {float(v)!r} |" for n, v in zip(system.parameter_names, system.defaults))
+    cols = ", ".join(f"`{c[0]}`" for c in columns)
+    return f"""# Generated C code for the case `{case_name}`
+
+Written by `symbeam codegen` (symbeam.codegen, CasADi {ca.__version__}): the Newmark-beta traversal
+({system.n_dof} generalised coordinates, {steps} steps over the traversal and {after_exit_steps} after the exit,
+{steps + after_exit_steps + 1} samples) with every parameter an input. No Python is needed to build or run it.
+
+## Files
+
+- `{b}.c`, `{b}.h`: CasADi's generated code and header. Functions:
+{fn_lines}
+- `{b}_main.c`, `{b}_case.h`: the command-line program (symbeam's generic main and this case's names and defaults)
+- `lib{b}.so`: the shared library, `{b}`: the program (absent if no C compiler was found)
+- `params.txt`: the case's parameter values, a template for `--params`
+- `Makefile`: `make` rebuilds both
+
+## Build
+
+```bash
+{chr(10).join(commands)}
+```
+
+(or `make`; any C99 compiler; `-ffp-contract=off` keeps the rounding identical to CasADi's virtual machine,
+`-fno-math-errno` lets the compiler merge repeated sin/cos/exp calls without changing a result).
+
+## Run
+
+```bash
+./{b} --help                                  # parameters, defaults, allowed ranges
+./{b} > response.csv                          # the case as written
+./{b} speed=27.78 mass=2000 --out slow.csv    # parameters by name (SI units)
+./{b} --params params.txt --out response.csv  # 'name = value' lines or a flat JSON object
+./{b} --repeat 10000 --out /dev/null          # time per traversal, on standard error
+```
+
+Columns (as in symbeam's `response.csv`): {cols}. Values are printed with 17 significant digits.
+Exit status: 0 success, 2 bad input (unknown name, bad number, out of range), 3 non-finite response.
+
+The output points and the number of samples are fixed at generation; when the speed changes, the
+time step is T / {steps} with T the new traversal time.
+
+## Parameters
+
+| name | case value (SI) |
+|---|---|
+{params}
+
+## Calling the library
+
+Each function follows CasADi's C API (see `{b}.h`): `NAME_work(&n_arg, &n_res, &n_iw, &n_w)` gives the
+work sizes; `NAME(arg, res, iw, w, mem)` evaluates with `arg[0]` the parameter vector (ordered as in
+the table above) and `res[i]` the i-th output, dense, column-major (one column per sample). From Python:
+`casadi.external("NAME", "./lib{b}.so")`.
+"""
+
+
+def write_standalone(system: System, directory: str | os.PathLike, *, steps: int = 500, points=None,
+                     labels: Sequence[str] | None = None, after_exit_steps: int | None = None, beta: float = 0.25,
+                     gamma: float = 0.5, solve: str = "structured", method: str = "newmark", jacobian: bool = False,
+                     sweep: int = 0, build: bool = True, flags: Sequence[str] = DEFAULT_FLAGS,
+                     compiler: str | None = None, case_name: str = "case") -> dict[str, Path]:
+    """Write the C sources, header, build files and README into ``directory``, and build them.
+
+    Parameters
+    ----------
+    system, steps, points, after_exit_steps, beta, gamma, solve, method
+        As in :func:`response_function`; the program's outputs are :data:`CSV_OUTPUTS`.
+    labels
+        Point labels for the column names (default: as :func:`symbeam.cases.point_label`).
+    jacobian
+        Also generate :func:`jacobian_function` (``symbeam_jacobian``) into the library.
+    sweep
+        If > 0, also generate :func:`sweep_function` for that many traversals (``symbeam_sweep``).
+    build
+        Compile ``lib<traversal>.so`` and the executable (skipped with a CompilerWarning if no
+        compiler is found).
+    flags, compiler
+        As in :func:`compile_function`.
+
+    Returns
+    -------
+    dict
+        Paths by role: ``source``, ``header``, ``main``, ``case_header``, ``makefile``, ``readme``,
+        ``params`` and, when built, ``library`` and ``executable``.
+    """
+    from .cases import point_label
+    _check_method(method)
+    flags = _check_flags(flags)
+    points = _check_points(system, points)
+    labels = tuple(labels) if labels is not None else tuple(point_label(x) for x in points)
+    if len(labels) != len(points):
+        raise InputError("labels", labels, f"one label per output point ({len(points)})")
+    if isinstance(sweep, bool) or not isinstance(sweep, int) or sweep < 0:
+        raise InputError("sweep", sweep, "an integer >= 0 (traversals per sweep call; 0: no sweep)")
+    n_after = _steps_after(system, steps, after_exit_steps)
+    options = dict(after_exit_steps=n_after, beta=beta, gamma=gamma, solve=solve, method=method)
+    response = response_function(system, steps, points, outputs=CSV_OUTPUTS, **options)
+    functions = [response]
+    if jacobian:
+        functions.append(jacobian_function(system, steps, points, **options))
+    if sweep:
+        functions.append(sweep_function(system, steps, points, sweep, **options))
+    out = Path(directory)
+    out.mkdir(parents=True, exist_ok=True)
+    b = _BASENAME
+    source, header = _generate(functions, out, b)
+    columns = _columns(system, CSV_OUTPUTS, labels)
+    paths = {"source": source, "header": header, "main": out / f"{b}_main.c", "case_header": out / f"{b}_case.h",
+             "makefile": out / "Makefile", "readme": out / "README.md", "params": out / "params.txt"}
+    shutil.copyfile(Path(__file__).with_name("codegen_main.c"), paths["main"])
+    paths["case_header"].write_text(_case_header(system, response, columns, case_name=case_name, steps=steps,
+                                                 after_exit_steps=n_after))
+    values = "".join(f"{n} = {float(v)!r}\n" for n, v in zip(system.parameter_names, system.defaults))
+    paths["params"].write_text("# parameters of the case (SI units); edit and pass with --params\n" + values)
+    commands = build_commands(flags)
+    flag_text = " ".join(shlex.quote(f) for f in flags)
+    paths["makefile"].write_text(
+        f"CC ?= cc\nCFLAGS ?= {flag_text}\n\nall: lib{b}.so {b}\n\n"
+        f"{b}.o: {b}.c {b}.h\n\t$(CC) $(CFLAGS) -fPIC -c {b}.c -o {b}.o\n\n"
+        f"lib{b}.so: {b}.o\n\t$(CC) -shared {b}.o -o lib{b}.so -lm\n\n"
+        f"{b}: {b}_main.c {b}_case.h {b}.o\n\t$(CC) $(CFLAGS) {b}_main.c {b}.o -o {b} -lm\n\n"
+        f"clean:\n\trm -f {b}.o lib{b}.so {b}\n\n.PHONY: all clean\n")
+    paths["readme"].write_text(_readme(case_name=case_name, system=system, steps=steps, after_exit_steps=n_after,
+                                       commands=commands, functions=functions, columns=columns))
+    if build:
+        compiler = compiler or find_compiler()
+        if compiler is None:
+            warnings.warn(f"no C compiler found (set $CC or install cc, gcc or clang): wrote the sources into {out} "
+                          "but built neither the library nor the program; see README.md there", CompilerWarning,
+                          stacklevel=2)
+        else:
+            for command in _standalone_commands(compiler, flags):
+                _run(command, out)
+            paths["library"] = out / f"lib{b}.so"
+            paths["executable"] = out / b
+    return paths
+
+
+def codegen_case(case, directory: str | os.PathLike, *, steps: int | None = None, jacobian: bool = False,
+                 sweep: int = 0, build: bool = True, flags: Sequence[str] = DEFAULT_FLAGS) -> dict[str, Path]:
+    """:func:`write_standalone` for a case (a :class:`symbeam.cases.Case` or the path of a TOML file).
+
+    The case's solver settings, output points and labels are used; ``steps`` overrides
+    ``[solver] steps``. A case whose method is IDAS or CVODES raises InputError.
+    """
+    from .cases import Case, load_case
+    if not isinstance(case, Case):
+        case = load_case(case)
+    s = case.solver
+    _check_method(s.method)
+    if steps is not None and (isinstance(steps, bool) or not isinstance(steps, int) or steps < 1):
+        raise InputError("--steps", steps, "an integer >= 1")
+    return write_standalone(case.build_system(), directory, steps=steps or s.steps, points=case.points,
+                            labels=case.point_labels, beta=s.beta, gamma=s.gamma, method=s.method,
+                            jacobian=jacobian, sweep=sweep, build=build, flags=flags, case_name=case.name)

@@ -1,0 +1,323 @@
+/*
+ * symbeam standalone traversal: the C main compiled together with CasADi's generated code.
+ *
+ * It reads the parameter vector p (the case's values by default, overridden by
+ * name=value arguments and/or a parameter file), evaluates the generated response
+ * Function once (or --repeat N times, for timing), and writes the response as CSV:
+ * one row per time sample, columns named as in symbeam's response.csv.
+ *
+ * Everything case-specific (function name, parameter names, defaults and allowed
+ * ranges, output columns) comes from the generated header SB_CASE_HEADER, so this file
+ * is the same for every case. No Python at run time; only the C standard library.
+ *
+ * Exit status: 0 success, 2 bad input (unknown parameter, bad number, value out of
+ * range), 3 evaluation failure (non-finite response), 1 anything else (out of memory,
+ * cannot write).
+ */
+#define _POSIX_C_SOURCE 199309L
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#ifndef SB_CASE_HEADER
+#define SB_CASE_HEADER "traversal_case.h"
+#endif
+#include SB_CASE_HEADER
+
+static void list_parameters(FILE *out) {
+    int k;
+    for (k = 0; k < SB_N_PARAMETERS; ++k) {
+        fprintf(out, "  %-18s default %.17g; allowed: %s\n", sb_parameter_names[k], sb_parameter_defaults[k],
+                sb_parameter_allowed[k]);
+    }
+}
+
+static void usage(FILE *out, const char *program) {
+    fprintf(out,
+            "usage: %s [name=value ...] [--params FILE] [--out FILE] [--repeat N] [--help]\n"
+            "\n"
+            "Simulates one traversal (%s) and writes the response as CSV (SI units).\n"
+            "  name=value     set one parameter (applied after --params, in order)\n"
+            "  --params FILE  read parameters from FILE: 'name = value' lines, or JSON\n"
+            "                 such as {\"speed\": 30.0}; '#' starts a comment\n"
+            "  --out FILE     write the CSV to FILE (default: standard output)\n"
+            "  --repeat N     evaluate N times and print the time per traversal to\n"
+            "                 standard error (the CSV of the last evaluation is written)\n"
+            "\n"
+            "%d samples (%d steps over the traversal, %d after exit); %d parameters:\n",
+            program, SB_CASE_NAME, SB_N_SAMPLES, SB_STEPS, SB_AFTER_EXIT_STEPS, SB_N_PARAMETERS);
+    list_parameters(out);
+}
+
+static int find_parameter(const char *name) {
+    int k;
+    for (k = 0; k < SB_N_PARAMETERS; ++k) {
+        if (strcmp(name, sb_parameter_names[k]) == 0) return k;
+    }
+    return -1;
+}
+
+/* Parse a finite double that spans the whole string. */
+static int parse_number(const char *text, double *value) {
+    char *end = NULL;
+    double v;
+    errno = 0;
+    v = strtod(text, &end);
+    if (end == text || *end != '\0' || errno == ERANGE || !isfinite(v)) return -1;
+    *value = v;
+    return 0;
+}
+
+static int set_parameter(double *p, const char *name, const char *text, const char *where) {
+    double v;
+    int k = find_parameter(name);
+    if (k < 0) {
+        fprintf(stderr, "%s: error: %s: unknown parameter '%s'; allowed: ", SB_PROGRAM, where, name);
+        for (k = 0; k < SB_N_PARAMETERS; ++k) fprintf(stderr, "%s%s", k ? ", " : "", sb_parameter_names[k]);
+        fprintf(stderr, "\n");
+        return -1;
+    }
+    if (parse_number(text, &v) != 0) {
+        fprintf(stderr, "%s: error: %s: %s: got '%s'; allowed: %s\n", SB_PROGRAM, where, name, text,
+                sb_parameter_allowed[k]);
+        return -1;
+    }
+    p[k] = v;
+    return 0;
+}
+
+/* name=value, or name:value */
+static int set_assignment(double *p, const char *argument) {
+    char name[256];
+    const char *sep = strpbrk(argument, "=:");
+    size_t length;
+    if (sep == NULL || sep == argument) {
+        fprintf(stderr, "%s: error: argument '%s': allowed: name=value, --params FILE, --out FILE, --repeat N\n",
+                SB_PROGRAM, argument);
+        return -1;
+    }
+    length = (size_t)(sep - argument);
+    if (length >= sizeof name) length = sizeof name - 1;
+    memcpy(name, argument, length);
+    name[length] = '\0';
+    return set_parameter(p, name, sep + 1, "command line");
+}
+
+/* A tolerant reader for 'name = value' lines and flat JSON objects. */
+static int read_parameter_file(double *p, const char *path) {
+    FILE *fh = fopen(path, "rb");
+    char *text = NULL, *token, *name = NULL;
+    size_t size = 0, capacity = 0, n;
+    int in_comment = 0, status = 0;
+    if (fh == NULL) {
+        fprintf(stderr, "%s: error: --params: cannot open '%s': %s\n", SB_PROGRAM, path, strerror(errno));
+        return -1;
+    }
+    for (;;) {
+        if (size + 4096 + 1 > capacity) {
+            char *grown;
+            capacity = 2 * capacity + 4096 + 1;
+            grown = realloc(text, capacity);
+            if (grown == NULL) {
+                free(text);
+                fclose(fh);
+                fprintf(stderr, "%s: error: out of memory reading '%s'\n", SB_PROGRAM, path);
+                return -1;
+            }
+            text = grown;
+        }
+        n = fread(text + size, 1, 4096, fh);
+        size += n;
+        if (n < 4096) break;
+    }
+    fclose(fh);
+    text[size] = '\0';
+    for (n = 0; n < size; ++n) {
+        char c = text[n];
+        if (c == '#') in_comment = 1;
+        if (c == '\n') in_comment = 0;
+        if (in_comment || strchr("{}[]\"',=:;\r\n\t", c) != NULL) text[n] = ' ';
+    }
+    for (token = strtok(text, " "); token != NULL; token = strtok(NULL, " ")) {
+        if (name == NULL) {
+            name = token;
+        } else {
+            if (set_parameter(p, name, token, path) != 0) {
+                status = -1;
+                break;
+            }
+            name = NULL;
+        }
+    }
+    if (status == 0 && name != NULL) {
+        fprintf(stderr, "%s: error: %s: parameter '%s' has no value\n", SB_PROGRAM, path, name);
+        status = -1;
+    }
+    free(text);
+    return status;
+}
+
+static int check_parameters(const double *p) {
+    int k;
+    for (k = 0; k < SB_N_PARAMETERS; ++k) {
+        double v = p[k], low = sb_parameter_low[k], high = sb_parameter_high[k];
+        int bad = !isfinite(v) || v < low || v > high || (sb_parameter_low_open[k] && v == low) ||
+                  (sb_parameter_high_open[k] && v == high);
+        if (bad) {
+            fprintf(stderr, "%s: error: %s: got %.17g; allowed: %s\n", SB_PROGRAM, sb_parameter_names[k], v,
+                    sb_parameter_allowed[k]);
+            return -1;
+        }
+    }
+#if SB_INDEX_SPEED >= 0 && SB_INDEX_ACCELERATION >= 0 && SB_INDEX_LENGTH >= 0
+    {
+        double c = p[SB_INDEX_SPEED], a = p[SB_INDEX_ACCELERATION];
+        double distance = p[SB_INDEX_LENGTH] + SB_MAX_OFFSET;
+        if (c * c + 2.0 * a * distance <= 0.0) {
+            fprintf(stderr, "%s: error: acceleration: got %.17g; allowed: a value > %.6g m/s^2 so that the "
+                            "vehicle leaves the beam\n", SB_PROGRAM, a, -c * c / (2.0 * distance));
+            return -1;
+        }
+    }
+#endif
+    return 0;
+}
+
+static double seconds(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int write_csv(FILE *out, double *const *outputs) {
+    int c, s;
+    for (c = 0; c < SB_N_COLUMNS; ++c) fprintf(out, "%s%s", c ? "," : "", sb_column_names[c]);
+    fputc('\n', out);
+    for (s = 0; s < SB_N_SAMPLES; ++s) {
+        for (c = 0; c < SB_N_COLUMNS; ++c) {
+            int o = sb_column_output[c];
+            fprintf(out, "%s%.17g", c ? "," : "", outputs[o][sb_column_row[c] + sb_output_rows[o] * s]);
+        }
+        fputc('\n', out);
+    }
+    return ferror(out) ? -1 : 0;
+}
+
+int main(int argc, char **argv) {
+    double p[SB_N_PARAMETERS];
+    double *outputs[SB_N_OUTPUTS];
+    const char *out_path = NULL;
+    long repeat = 0, r;
+    int i, o, mem, status = 0;
+    casadi_int sz_arg, sz_res, sz_iw, sz_w;
+    const casadi_real **arg;
+    casadi_real **res, *w;
+    casadi_int *iw;
+    FILE *out;
+
+    memcpy(p, sb_parameter_defaults, sizeof p);
+    for (i = 1; i < argc; ++i) {
+        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
+            usage(stdout, argv[0]);
+            return 0;
+        } else if (strcmp(argv[i], "--params") == 0 || strcmp(argv[i], "--out") == 0 ||
+                   strcmp(argv[i], "--repeat") == 0) {
+            if (i + 1 >= argc) {
+                fprintf(stderr, "%s: error: %s: missing; allowed: %s\n", SB_PROGRAM, argv[i],
+                        strcmp(argv[i], "--repeat") == 0 ? "an integer >= 1" : "a file name");
+                return 2;
+            }
+            if (strcmp(argv[i], "--params") == 0) {
+                if (read_parameter_file(p, argv[i + 1]) != 0) return 2;
+            } else if (strcmp(argv[i], "--out") == 0) {
+                out_path = argv[i + 1];
+            } else {
+                char *end = NULL;
+                errno = 0;
+                repeat = strtol(argv[i + 1], &end, 10);
+                if (end == argv[i + 1] || *end != '\0' || errno == ERANGE || repeat < 1) {
+                    fprintf(stderr, "%s: error: --repeat: got '%s'; allowed: an integer >= 1\n", SB_PROGRAM,
+                            argv[i + 1]);
+                    return 2;
+                }
+            }
+            ++i;
+        } else if (set_assignment(p, argv[i]) != 0) {
+            return 2;
+        }
+    }
+    if (check_parameters(p) != 0) return 2;
+
+    SB_WORK(&sz_arg, &sz_res, &sz_iw, &sz_w);
+    arg = calloc((size_t)(sz_arg > 0 ? sz_arg : 1), sizeof *arg);
+    res = calloc((size_t)(sz_res > 0 ? sz_res : 1), sizeof *res);
+    iw = calloc((size_t)(sz_iw > 0 ? sz_iw : 1), sizeof *iw);
+    w = calloc((size_t)(sz_w > 0 ? sz_w : 1), sizeof *w);
+    if (arg == NULL || res == NULL || iw == NULL || w == NULL) {
+        fprintf(stderr, "%s: error: out of memory\n", SB_PROGRAM);
+        return 1;
+    }
+    for (o = 0; o < SB_N_OUTPUTS; ++o) {
+        outputs[o] = calloc((size_t)sb_output_rows[o] * SB_N_SAMPLES, sizeof(double));
+        if (outputs[o] == NULL) {
+            fprintf(stderr, "%s: error: out of memory\n", SB_PROGRAM);
+            return 1;
+        }
+        res[o] = outputs[o];
+    }
+    arg[0] = p;
+
+    SB_INCREF();
+    mem = SB_CHECKOUT();
+    if (SB_EVAL(arg, res, iw, w, mem) != 0) {
+        fprintf(stderr, "%s: solver error: the generated function returned a failure\n", SB_PROGRAM);
+        status = 3;
+    }
+    if (status == 0 && repeat > 0) {
+        double start = seconds(), elapsed;
+        for (r = 0; r < repeat; ++r) {
+            if (SB_EVAL(arg, res, iw, w, mem) != 0) {
+                status = 3;
+                break;
+            }
+        }
+        elapsed = seconds() - start;
+        fprintf(stderr, "%s: %ld traversals in %.6f s: %.3f us per traversal\n", SB_PROGRAM, repeat, elapsed,
+                1e6 * elapsed / (double)repeat);
+    }
+    SB_RELEASE(mem);
+    SB_DECREF();
+    if (status == 0) {
+        for (o = 0; o < SB_N_OUTPUTS && status == 0; ++o) {
+            int k, n = sb_output_rows[o] * SB_N_SAMPLES;
+            for (k = 0; k < n; ++k) {
+                if (!isfinite(outputs[o][k])) {
+                    fprintf(stderr, "%s: solver error: non-finite %s at sample %d\n", SB_PROGRAM,
+                            sb_output_names[o], k / sb_output_rows[o]);
+                    status = 3;
+                    break;
+                }
+            }
+        }
+    }
+    if (status == 0) {
+        out = out_path ? fopen(out_path, "w") : stdout;
+        if (out == NULL) {
+            fprintf(stderr, "%s: error: --out: cannot open '%s': %s\n", SB_PROGRAM, out_path, strerror(errno));
+            status = 1;
+        } else {
+            if (write_csv(out, outputs) != 0) status = 1;
+            if (out != stdout && fclose(out) != 0) status = 1;
+            if (status == 1) fprintf(stderr, "%s: error: writing the CSV failed\n", SB_PROGRAM);
+        }
+    }
+    for (o = 0; o < SB_N_OUTPUTS; ++o) free(outputs[o]);
+    free(arg);
+    free(res);
+    free(iw);
+    free(w);
+    return status;
+}

@@ -1,0 +1,353 @@
+"""Code generation: the compiled library and the standalone program against CasADi's virtual machine.
+
+Equality tolerance: the generated C performs the operations of the Function's virtual
+machine in the same order, in double precision, calling the same libm (and is compiled
+with -ffp-contract=off, so no fused multiply-adds), and the program prints 17 significant
+digits, which round-trip a double exactly. The results may therefore differ only by
+rounding in a few places; 1e-12 of each output's largest magnitude is a bound that
+catches any wrong term, index, parameter order or column while allowing that.
+
+Compilation uses -O1 (-O0 for the Jacobian) and tiny models (2 modes or 2 elements, 4-10 steps) to keep the
+file fast. Tests that need a C compiler skip, with the reason, when none is found.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from symbeam import Beam, Motion, MovingForce, MovingMass, build_system, codegen, simulate
+from symbeam.basis.fe import FiniteElementBasis
+from symbeam.errors import InputError
+from symbeam.export import response_columns
+
+needs_compiler = pytest.mark.skipif(codegen.find_compiler() is None,
+                                    reason="no C compiler found ($CC, cc, gcc or clang on the PATH)")
+FLAGS = ("-O1", "-ffp-contract=off")  # fast to compile; no FMA, as in the default flags
+RTOL = 1e-12
+STEPS = 8
+CANTILEVER = dict(length=7.62, youngs_modulus=2.07e11, second_moment=4.58e-5, mass_per_length=46.0)
+
+
+def assert_close(actual, expected, name: str, rtol: float = RTOL) -> None:
+    """|actual - expected| <= rtol * max|expected| (an output's scale), element by element."""
+    actual, expected = np.asarray(actual, dtype=float), np.asarray(expected, dtype=float)
+    assert actual.shape == expected.shape, (name, actual.shape, expected.shape)
+    scale = np.max(np.abs(expected))
+    assert scale > 0, f"{name}: an all-zero reference proves nothing"
+    error = np.max(np.abs(actual - expected))
+    assert error <= rtol * scale, f"{name}: max error {error:.3e} > {rtol:g} * {scale:.3e}"
+
+
+def make_system(supports: str, vehicle, basis: str = "modal"):
+    beam = Beam(**CANTILEVER, supports=supports)
+    fe = FiniteElementBasis(beam, 2) if basis == "fe" else None
+    return build_system(beam, vehicle, Motion(50.8), basis=fe, modes=2)
+
+
+VEHICLES = {"force": MovingForce(25790.0), "local": MovingMass(2629.0, "local"), "full": MovingMass(2629.0, "full")}
+CASES = [(s, v, "modal") for s in ("fixed-free", "pinned-pinned") for v in VEHICLES] + \
+        [("fixed-free", "full", "fe"), ("pinned-pinned", "full", "fe")]
+
+
+def read_csv(path) -> tuple[list[str], np.ndarray]:
+    with open(path) as fh:
+        header = fh.readline().rstrip("\n").split(",")
+    return header, np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+
+
+# -- equality: library and program against the virtual machine ----------------------------------
+@needs_compiler
+@pytest.mark.parametrize("supports, vehicle, basis", CASES, ids=[f"{s}-{v}-{b}" for s, v, b in CASES])
+def test_library_and_program_equal_the_virtual_machine(tmp_path, supports, vehicle, basis):
+    system = make_system(supports, VEHICLES[vehicle], basis)
+    length = system.beam.length
+    points = (0.5 * length, 0.9 * length)
+    paths = codegen.write_standalone(system, tmp_path, steps=STEPS, points=points, flags=FLAGS)
+    # a speed and mass other than the case's: the parameters must reach the generated code
+    overrides = {"speed": 31.0, **({"force": 20000.0} if vehicle == "force" else {"mass": 2000.0})}
+    p = system.parameters(**overrides)
+
+    vm = codegen.response_function(system, STEPS, points)
+    library = ca.external(vm.name(), str(paths["library"].resolve()))
+    for name, a, b in zip(vm.name_out(), library(p), vm(p)):
+        assert_close(a, b, f"library {name}")
+
+    result = subprocess.run([str(paths["executable"])] + [f"{k}={v!r}" for k, v in overrides.items()],
+                            capture_output=True, text=True, check=True)
+    (tmp_path / "out.csv").write_text(result.stdout)
+    header, table = read_csv(tmp_path / "out.csv")
+    # the package's own path: simulate() and the columns of response.csv
+    reference = response_columns(simulate(system, steps=STEPS, params=p), points,
+                                 [codegen_label(x) for x in points])
+    assert header == list(reference)
+    assert table.shape == (STEPS + 1, len(header))
+    for j, (name, values) in enumerate(reference.items()):
+        assert_close(table[:, j], values, f"program {name}")
+
+
+def codegen_label(x: float) -> str:
+    from symbeam.cases import point_label
+    return point_label(x)
+
+
+@pytest.fixture(scope="module")
+def program(tmp_path_factory):
+    """One built standalone folder (fixed-free, full moving mass) shared by the program tests."""
+    if codegen.find_compiler() is None:
+        pytest.skip("no C compiler found ($CC, cc, gcc or clang on the PATH)")
+    system = make_system("fixed-free", VEHICLES["full"])
+    out = tmp_path_factory.mktemp("standalone")
+    paths = codegen.write_standalone(system, out, steps=STEPS, points=(7.62,), flags=FLAGS)
+    return system, paths
+
+
+def run(paths, *args):
+    return subprocess.run([str(paths["executable"]), *map(str, args)], capture_output=True, text=True)
+
+
+def test_program_reads_a_parameter_file_as_json_or_lines(program, tmp_path):
+    system, paths = program
+    (tmp_path / "p.json").write_text(json.dumps({"speed": 27.78, "mass": 1500.0}))
+    (tmp_path / "p.txt").write_text("# slower\nspeed = 27.78\nmass: 1500.0   # kg\n")
+    by_json, by_lines = run(paths, "--params", tmp_path / "p.json"), run(paths, "--params", tmp_path / "p.txt")
+    by_name = run(paths, "speed=27.78", "mass=1500")
+    assert by_json.returncode == by_lines.returncode == by_name.returncode == 0, by_json.stderr + by_lines.stderr
+    assert by_json.stdout == by_lines.stdout == by_name.stdout
+    (tmp_path / "o.csv").write_text(by_json.stdout)
+    _, table = read_csv(tmp_path / "o.csv")
+    expected = simulate(system, steps=STEPS, params=system.parameters(speed=27.78, mass=1500.0)).deflection(7.62)
+    assert_close(table[:, 2], expected, "deflection from a parameter file")
+    # the exit time follows the new speed: T = L / c
+    assert table[-1, 0] == pytest.approx(7.62 / 27.78, rel=1e-14)
+
+
+@pytest.mark.parametrize("args, message", [
+    (["foo=1"], "unknown parameter 'foo'"),
+    (["speed=fast"], "speed: got 'fast'"),
+    (["speed=-3"], "speed: got -3"),
+    (["damping_ratio=1"], "0 <= damping_ratio < 1"),
+    (["acceleration=-1000"], "so that the vehicle leaves the beam"),
+    (["--repeat", "0"], "--repeat: got '0'"),
+    (["--params", "/nonexistent/p.txt"], "cannot open"),
+])
+def test_program_rejects_bad_input_with_status_2(program, args, message):
+    _, paths = program
+    result = run(paths, *args)
+    assert result.returncode == 2
+    assert message in result.stderr and result.stdout == ""
+
+
+def test_program_help_and_repeat(program, tmp_path):
+    system, paths = program
+    help_text = run(paths, "--help")
+    assert help_text.returncode == 0
+    for name in system.parameter_names:
+        assert name in help_text.stdout
+    timed = run(paths, "--repeat", 3, "--out", tmp_path / "r.csv")
+    assert timed.returncode == 0 and "us per traversal" in timed.stderr
+    assert (tmp_path / "r.csv").read_text() == run(paths).stdout
+
+
+# -- gradient and sweep ------------------------------------------------------------------------
+@needs_compiler
+def test_compiled_jacobian_equals_vm_and_finite_differences(tmp_path):
+    system = make_system("fixed-free", VEHICLES["full"])
+    system_points = (7.62,)
+    steps = 4
+    vm = codegen.jacobian_function(system, steps, system_points)
+    # -O0: the forward derivatives make ~0.5 MB of C, which -O1 takes ~10 s to compile
+    compiled = codegen.compiled_jacobian(system, steps, system_points, cache_dir=tmp_path, flags=("-O0",))
+    p = system.defaults
+    for name, a, b in zip(vm.name_out(), compiled(p), vm(p)):
+        assert_close(a, b, f"compiled {name}")
+    # the derivative with respect to speed and mass, by central differences: relative step 1e-6
+    # gives a truncation error ~1e-12 and a rounding error ~1e-10 of the scale; 1e-6 is a safe bound
+    jac = np.asarray(vm(p)[1])
+    response = codegen.response_function(system, steps, system_points, outputs=("deflection",))
+    for name in ("speed", "mass"):
+        k = system.parameter_names.index(name)
+        dp = 1e-6 * p[k]
+        up, down = p.copy(), p.copy()
+        up[k] += dp
+        down[k] -= dp
+        fd = (np.asarray(response(up)) - np.asarray(response(down))).ravel(order="F") / (2 * dp)
+        assert_close(jac[:, k], fd, f"d deflection / d {name}", rtol=1e-6)
+
+
+@needs_compiler
+def test_compiled_speed_sweep_equals_single_runs(tmp_path):
+    system = make_system("pinned-pinned", VEHICLES["full"])
+    speeds = [10.0, 30.0, 50.8]
+    sweep = codegen.compiled_sweep(system, STEPS, (3.81,), len(speeds), cache_dir=tmp_path, flags=FLAGS)
+    columns = np.column_stack([system.parameters(speed=c) for c in speeds])
+    low, high = (np.asarray(o).ravel() for o in sweep(columns))
+    histories = [simulate(system, steps=STEPS, params=system.parameters(speed=c)).deflection(3.81) for c in speeds]
+    # one scale for both: the largest |extreme| over the sweep (a maximum may be 0, at t = 0)
+    assert_close(np.concatenate([low, high]), np.concatenate([[v.min() for v in histories],
+                                                              [v.max() for v in histories]]), "extremes")
+
+
+# -- cache ---------------------------------------------------------------------------------------
+def small_function(name: str = "symbeam_small") -> ca.Function:
+    x = ca.SX.sym("x", 2)
+    return ca.Function(name, [x], [ca.sin(x[0]) * ca.exp(x[1])], ["x"], ["y"])
+
+
+@needs_compiler
+def test_cache_reuses_and_rebuilds_corrupt_or_mismatched_entries(tmp_path, monkeypatch):
+    f = small_function()
+    library = codegen.cached_library(f, cache_dir=tmp_path, flags=FLAGS)
+    assert library.is_file() and library.parent.parent == tmp_path
+    meta_path = library.parent / "meta.json"
+    meta = json.loads(meta_path.read_text())
+    assert meta["casadi"] == ca.__version__ and meta["name"] == f.name()
+
+    # a valid entry is reused: no compiler call
+    def no_compiler(*args, **kwargs):
+        raise AssertionError("the compiler ran for a valid cache entry")
+    with monkeypatch.context() as m:
+        m.setattr(codegen, "_run", no_compiler)
+        assert codegen.cached_library(f, cache_dir=tmp_path, flags=FLAGS) == library
+
+    # a truncated library (new file, so no loaded copy is touched) is detected and rebuilt
+    good = library.read_bytes()
+    library.unlink()
+    library.write_bytes(good[:100])
+    assert codegen.cached_library(f, cache_dir=tmp_path, flags=FLAGS).read_bytes() == good
+
+    # a CasADi version mismatch in the metadata is rebuilt too, and the metadata rewritten
+    meta["casadi"] = "0.0.0"
+    meta_path.write_text(json.dumps(meta))
+    calls = []
+    real_run = codegen._run
+    with monkeypatch.context() as m:
+        m.setattr(codegen, "_run", lambda *a: (calls.append(a), real_run(*a)))
+        codegen.cached_library(f, cache_dir=tmp_path, flags=FLAGS)
+    assert len(calls) == 1
+    assert json.loads(meta_path.read_text())["casadi"] == ca.__version__
+
+    # another Function, other flags: other entries
+    assert codegen.cached_library(small_function("symbeam_other"), cache_dir=tmp_path, flags=FLAGS) != library
+    assert codegen.cached_library(f, cache_dir=tmp_path, flags=("-O0",)) != library
+
+    compiled = codegen.compile_function(f, cache_dir=tmp_path, flags=FLAGS)
+    assert compiled.class_name() != f.class_name()
+    x = [0.3, -1.2]
+    assert float(compiled(x)) == pytest.approx(float(f(x)), rel=RTOL)
+
+
+def test_cache_directory_follows_the_environment(tmp_path, monkeypatch):
+    monkeypatch.setenv("SYMBEAM_CACHE", str(tmp_path / "c"))
+    assert codegen.cache_directory() == tmp_path / "c"
+    monkeypatch.delenv("SYMBEAM_CACHE")
+    monkeypatch.setenv("HOME", str(tmp_path))
+    assert codegen.cache_directory() == tmp_path / ".cache" / "symbeam"
+    assert codegen.cache_directory(tmp_path / "x") == tmp_path / "x"
+
+
+# -- no compiler, and what cannot be generated ---------------------------------------------------
+def test_without_a_compiler_the_virtual_machine_is_used_with_a_warning(tmp_path, monkeypatch):
+    monkeypatch.setenv("CC", str(tmp_path / "no-such-compiler"))
+    assert codegen.find_compiler() is None
+    f = small_function()
+    with pytest.warns(codegen.CompilerWarning, match="no C compiler found"):
+        same = codegen.compile_function(f, cache_dir=tmp_path)
+    assert same is f
+    system = make_system("fixed-free", VEHICLES["force"])
+    with pytest.warns(codegen.CompilerWarning, match="built neither"):
+        paths = codegen.write_standalone(system, tmp_path / "out", steps=4)
+    assert "library" not in paths and "executable" not in paths
+    assert paths["source"].is_file() and paths["readme"].is_file()
+    assert "cc -O3" in paths["readme"].read_text()
+
+
+@pytest.mark.parametrize("method", ["idas", "cvodes"])
+def test_sundials_cannot_be_generated(method):
+    system = make_system("fixed-free", VEHICLES["full"])
+    with pytest.raises(InputError, match="cannot write out as C code") as info:
+        codegen.response_function(system, 10, method=method)
+    assert info.value.field == "solver.method"
+    x, z = ca.SX.sym("x"), ca.SX.sym("z")
+    dae = {"x": x, "ode": -x} if method == "cvodes" else {"x": x, "z": z, "ode": -z, "alg": z - x}
+    solver = ca.integrator("ode", method, dae, 0, 1)
+    x0 = ca.MX.sym("x0")
+    f = ca.Function("wrapped", [x0], [solver(x0=x0)["xf"]])
+    with pytest.raises(InputError, match="IDAS, CVODES .* cannot be code-generated"):
+        codegen.compile_function(f)
+
+
+def test_bad_arguments_raise_input_errors():
+    system = make_system("fixed-free", VEHICLES["force"])
+    with pytest.raises(InputError, match="output.points"):
+        codegen.response_function(system, 10, (8.0,))
+    with pytest.raises(InputError, match="outputs"):
+        codegen.response_function(system, 10, outputs=("deflection", "shear"))
+    with pytest.raises(InputError, match="count"):
+        codegen.sweep_function(system, 10, count=0)
+    with pytest.raises(InputError, match="flags"):
+        codegen.compile_function(small_function(), flags="-O3")
+
+
+# -- command line --------------------------------------------------------------------------------
+CASE = """name = "cantilever"
+[beam]
+length = 7.62
+youngs_modulus = 2.07e11
+second_moment = 4.58e-5
+mass_per_length = 46.0
+supports = "fixed-free"
+[vehicle]
+type = "moving_mass"
+mass = 2629.0
+inertia = "full"
+[motion]
+speed = 50.8
+[model]
+modes = 2
+[solver]
+method = "{method}"
+steps = 10
+[output]
+points = [7.62, 3.81]
+"""
+
+
+@needs_compiler
+def test_cli_codegen_program_matches_symbeam_run(tmp_path):
+    from symbeam.cli import main
+    case = tmp_path / "case.toml"
+    case.write_text(CASE.format(method="newmark"))
+    out = tmp_path / "gen"
+    assert main(["codegen", str(case), "--out", str(out), "--cflags", " ".join(FLAGS)]) == 0
+    for name in ("traversal.c", "traversal.h", "traversal_main.c", "traversal_case.h", "libtraversal.so",
+                 "traversal", "Makefile", "README.md", "params.txt"):
+        assert (out / name).is_file(), name
+    assert main(["run", str(case), "--out", str(tmp_path / "run"), "--no-plots"]) == 0
+    result = subprocess.run([str(out / "traversal"), "--params", str(out / "params.txt"), "--out",
+                             str(tmp_path / "gen.csv")], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    header, table = read_csv(tmp_path / "gen.csv")
+    reference_header, reference = read_csv(tmp_path / "run" / "response.csv")
+    assert header == reference_header
+    for j, name in enumerate(header):
+        assert_close(table[:, j], reference[:, j], name)
+
+
+def test_cli_codegen_refuses_sundials(tmp_path, capsys):
+    from symbeam.cli import main
+    case = tmp_path / "case.toml"
+    case.write_text(CASE.format(method="idas"))
+    assert main(["codegen", str(case), "--out", str(tmp_path / "gen")]) == 2
+    err = capsys.readouterr().err
+    assert "solver.method" in err and "cannot write out as C code" in err
+    assert not (tmp_path / "gen" / "traversal.c").exists()
+
+
+def test_codegen_main_source_is_packaged():
+    from importlib.resources import files
+    assert "int main(" in files("symbeam").joinpath("codegen_main.c").read_text()
