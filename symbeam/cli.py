@@ -94,7 +94,7 @@ class _Parser(argparse.ArgumentParser):
 
 def _parser() -> argparse.ArgumentParser:
     p = _Parser(prog="symbeam", description="Beams crossed by moving wheels, derived in CasADi.")
-    sub = p.add_subparsers(dest="command", required=True, metavar="{run,reproduce,codegen}")
+    sub = p.add_subparsers(dest="command", required=True, metavar="{run,reproduce,codegen,optimise}")
     r = sub.add_parser("run", help="run one TOML case file",
                        description="Run one case file; writes response.csv, summary.json and PNG plots into --out. "
                                    "Exit status: 0 done, 2 bad input, 3 solver failure.")
@@ -121,6 +121,8 @@ def _parser() -> argparse.ArgumentParser:
                     help="also generate a sweep of N traversals per call (peak deflections)")
     cg.add_argument("--cflags", help="compiler flags (default: -O3 -fno-math-errno -ffp-contract=off)")
     cg.add_argument("--no-build", action="store_true", help="write the sources only; do not compile")
+    from .optimise.cli import add_optimise_parser
+    add_optimise_parser(sub)
     return p
 
 
@@ -143,6 +145,10 @@ def main(argv: list[str] | None = None) -> int:
             written = codegen_case(args.case, _writable_folder(args.out), steps=args.steps, jacobian=args.jacobian,
                                    sweep=args.sweep, build=not args.no_build, flags=flags)
             print(f"wrote {', '.join(sorted(p.name for p in written.values()))} into {args.out}")
+        elif args.command == "optimise":
+            from .optimise.cli import run_optimise
+            written = run_optimise(args, _writable_folder(args.out))
+            print(f"wrote {', '.join(p.name for p in written)} into {args.out}")
         else:
             from .reproduce import reproduce
             out = _writable_folder(args.out)

@@ -1,0 +1,176 @@
+"""``symbeam optimise CASE.toml --worst-speed START:STOP --out DIR`` (or ``--design NAME=LO:HI,...``).
+
+Worst-case speed: writes ``DIR/worst_speed.json`` (``speed`` m/s, ``peak`` m signed,
+``t_peak`` s, ``local_maxima`` as [speed, peak] pairs, ``status``, ``daf`` where the case
+has a static reference, and the whole sweep) and ``DIR/landscape.png``.
+Design: writes ``DIR/design.json`` and ``DIR/design.png`` (the worst peak against each
+variable through the optimum). A solve that does not converge still writes its JSON
+(``"converged": false``, the status and the last iterate) and exits with status 3.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ConvergenceError, InputError
+
+__all__ = ["add_optimise_parser", "run_optimise", "parse_range", "parse_design"]
+
+
+def add_optimise_parser(sub) -> None:
+    """Add the ``optimise`` subcommand to an argparse subparsers object."""
+    o = sub.add_parser("optimise", help="worst-case speed or design optimisation for a case",
+                       description="Worst-case speed (--worst-speed START:STOP) or a min-max design "
+                                   "(--design NAME=LO:HI,...) for one case file; writes JSON and a PNG into --out.")
+    o.add_argument("case", help="path to a TOML case file")
+    o.add_argument("--out", required=True, help="output folder (created if missing)")
+    what = o.add_mutually_exclusive_group(required=True)
+    what.add_argument("--worst-speed", metavar="START:STOP", help="speed range (m/s) to search")
+    what.add_argument("--design", metavar="NAME=LO:HI,...",
+                      help="design variables (case parameters, e.g. damping_ratio=0:0.05) and their bounds")
+    o.add_argument("--speeds", metavar="START:STOP[:N]",
+                   help="--design: speed grid (m/s); N speeds (default: sized from the beam's frequencies)")
+    o.add_argument("--speed", type=float, help="--design: a single speed (m/s) instead of a grid")
+    o.add_argument("--measure", default="peak", choices=("peak", "daf"), help="--worst-speed: maximise the peak "
+                   "|deflection| or the DAF (default: peak)")
+    o.add_argument("--points", metavar="X1,X2,...", help="output positions x (m); default: the case's [output] points")
+    o.add_argument("--steps", type=int, help="Newmark steps per traversal (default: the case's)")
+    o.add_argument("--after-exit-steps", type=int, default=0,
+                   help="steps of free vibration after exit (a fixed count, since the speed varies)")
+    o.add_argument("--points-per-period", type=float, default=8.0, help="sweep grid density (default 8)")
+    o.add_argument("--no-plots", action="store_true", help="skip the PNG")
+
+
+def parse_range(field: str, text: str, *, allow_count: bool = False) -> tuple:
+    """``"START:STOP"`` (or ``START:STOP:N``) -> floats (and an int)."""
+    parts = str(text).split(":")
+    allowed = "START:STOP" + ("[:N]" if allow_count else "") + " in m/s with 0 < START < STOP"
+    if len(parts) not in ((2, 3) if allow_count else (2,)):
+        raise InputError(field, text, allowed)
+    try:
+        lo, hi = float(parts[0]), float(parts[1])
+        n = int(parts[2]) if len(parts) == 3 else None
+    except ValueError:
+        raise InputError(field, text, allowed) from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo < hi) or (n is not None and n < 2):
+        raise InputError(field, text, allowed)
+    return (lo, hi) if not allow_count else (lo, hi, n)
+
+
+def parse_design(text: str) -> dict[str, tuple[float, float]]:
+    """``"damping_ratio=0:0.05,mass=1000:3000"`` -> {name: (lower, upper)}."""
+    out = {}
+    for item in str(text).split(","):
+        name, sep, rng = item.partition("=")
+        bounds = rng.split(":")
+        try:
+            lo, hi = float(bounds[0]), float(bounds[1])
+            ok = sep == "=" and len(bounds) == 2 and name.strip() and lo < hi
+        except (ValueError, IndexError):
+            ok = False
+        if not ok:
+            raise InputError("--design", text, "NAME=LO:HI[,NAME=LO:HI...] with LO < HI")
+        out[name.strip()] = (lo, hi)
+    return out
+
+
+def _points(text, case):
+    if text is None:
+        return case.points
+    try:
+        return tuple(float(x) for x in str(text).split(","))
+    except ValueError:
+        raise InputError("--points", text, "comma-separated positions x (m)") from None
+
+
+def _write(path: Path, data: dict) -> Path:
+    path.write_text(json.dumps(data, indent=2, default=float) + "\n")
+    return path
+
+
+def run_optimise(args, out: str | Path | None = None) -> list[Path]:
+    """Run the ``optimise`` subcommand from parsed ``args`` into ``out`` (default ``args.out``); returns the files."""
+    from ..cases import load_case
+    from .worst_speed import worst_speed
+
+    case = load_case(args.case)
+    steps = case.solver.steps if args.steps is None else args.steps
+    points = _points(args.points, case)
+    out = Path(args.out if out is None else out)
+    written: list[Path] = []
+    if args.worst_speed is not None:
+        speed_range = parse_range("--worst-speed", args.worst_speed)
+        system = case.build_system()
+        try:
+            result = worst_speed(system, speed_range, points=points, measure=args.measure, steps=steps,
+                                 after_exit_steps=args.after_exit_steps, points_per_period=args.points_per_period)
+        except ConvergenceError as exc:
+            out.mkdir(parents=True, exist_ok=True)
+            data = exc.result.to_dict()
+            data["last_iterate"] = [s.speed for s in exc.result.solves if not s.success][:1]
+            _write(out / "worst_speed.json", data)
+            raise
+        out.mkdir(parents=True, exist_ok=True)
+        data = result.to_dict()
+        data["case"] = case.name
+        written.append(_write(out / "worst_speed.json", data))
+        if not args.no_plots:
+            from ..plots import save_figure
+            ax = result.plot()
+            save_figure(ax, out / "landscape.png", title=f"{case.name}: worst-case speed")
+            written.append(out / "landscape.png")
+        return written
+    return _run_design(args, case, steps, points, out)
+
+
+def _run_design(args, case, steps, points, out: Path) -> list[Path]:
+    from .design import design_scan, minimise_peak
+    from .model import response_model
+    from .worst_speed import speed_grid
+
+    variables = parse_design(args.design)
+    system = case.build_system()
+    if args.speed is not None:
+        speeds = np.array([args.speed])
+    elif args.speeds is not None:
+        lo, hi, n = parse_range("--speeds", args.speeds, allow_count=True)
+        speeds = speed_grid(system, lo, hi, steps=steps, after_exit_steps=args.after_exit_steps,
+                            points_per_period=args.points_per_period) if n is None else np.linspace(lo, hi, n)
+    else:
+        raise InputError("--speed/--speeds", None, "a speed (--speed C) or a grid (--speeds START:STOP[:N])")
+    model = response_model(system, points, steps=steps, after_exit_steps=args.after_exit_steps)
+    try:
+        result = minimise_peak(system, variables, speeds, model=model)
+    except ConvergenceError as exc:
+        out.mkdir(parents=True, exist_ok=True)
+        _write(out / "design.json", exc.result.to_dict())
+        raise
+    out.mkdir(parents=True, exist_ok=True)
+    data = result.to_dict()
+    data["case"] = case.name
+    written = [_write(out / "design.json", data)]
+    if not args.no_plots:
+        import matplotlib
+        matplotlib.use("Agg", force=False)
+        import matplotlib.pyplot as plt
+        fig, axes = plt.subplots(1, len(variables), figsize=(4.5 * len(variables), 3.8), layout="constrained",
+                                 squeeze=False)
+        p = system.parameters(**result.variables)
+        for ax, (name, (lo, hi)) in zip(axes[0], variables.items()):
+            values = np.linspace(lo, hi, 21)
+            scan = design_scan(system, {name: values}, speeds, params=p, model=model)
+            ax.plot(values, 1e3 * scan, "-o", ms=3, label="worst peak over the speeds")
+            ax.plot([result.variables[name]], [1e3 * abs(result.peak)], "*", ms=12, color="C3", label="optimum")
+            ax.set_xlabel(name)
+            ax.set_ylabel("worst peak |deflection| [mm]")
+            ax.grid(True, lw=0.3)
+            ax.legend(fontsize=8)
+        fig.suptitle(f"{case.name}: design (others at their optimum)")
+        fig.savefig(out / "design.png", dpi=130)
+        plt.close(fig)
+        written.append(out / "design.png")
+    return written
