@@ -1,0 +1,85 @@
+"""Newmark against IDAS on random problems.
+
+Newmark vs IDAS. Average-acceleration Newmark is second order in h, so with N and 2N
+steps Richardson's estimate of the finer run's error is |v_N - v_2N| / 3. IDAS at rtol
+1e-10 (atol 1e-12 P L^3 / EI) is the reference (it restarts at the exit). Asserted:
+|v_2N - v_IDAS| <= 2 |v_N - v_2N| / 3 + 1e-7 max|v| (a factor 2 on the estimate, as the
+asymptotic regime is only approached; N is chosen so that h omega_max <= 0.25, where the
+observed ratio is 1.00-1.05), over the traversal and, when the right end holds the beam
+(phi(L) = 0: nothing jumps at the exit), over free vibration after it.
+
+Free vibration after a wheel leaves a *free* end (fixed-free) is only first order in
+Newmark: at t = T the load (and the wheel's mass) vanish at a point where phi(L) != 0, so
+the acceleration jumps, and the first free step's predictor uses the acceleration from
+before the jump, a(T-), instead of a(T+). ``test_free_vibration_after_a_free_end_exit``
+records this (strict xfail: it fails the day Newmark restarts at T). Measured on the
+paper's cantilever (4 modes, 200 and 400 steps, after_exit = T): observed order 1.09
+(force) and 1.04 (local mass), tip errors 5.3 and 2.5 mm (force), against IDAS; a
+restart with a(T+) from the free equations gives order 2 (checked outside the suite).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from property_helpers import FEW, beams, speed_of
+
+from symbeam import Beam, Motion, MovingForce, MovingMass, build_system, simulate
+from symbeam.basis.modal import characteristic_roots
+
+sundials = pytest.importorskip("symbeam.integrate.sundials", reason="symbeam/integrate/sundials.py not present")
+
+
+def omega_max(beam: Beam, modes: int) -> float:
+    beta = characteristic_roots(beam.supports, modes)[-1]
+    return beta**2 / beam.length**2 * math.sqrt(beam.flexural_rigidity / beam.mass_per_length)
+
+
+def vehicle(kind: str, beam: Beam, ratio: float):
+    return MovingForce(ratio * beam.mass * 9.81) if kind == "force" else MovingMass(ratio * beam.mass, kind)
+
+
+@given(beam=beams(damping=True), kind=st.sampled_from(["force", "local", "full"]), ratio=st.floats(0.05, 1.0),
+       alpha=st.floats(0.1, 1.0), braking=st.floats(-0.3, 0.3), modes=st.integers(2, 5),
+       x_over_l=st.floats(0.05, 0.95))
+@FEW
+def test_newmark_agrees_with_idas_within_its_richardson_estimate(beam, kind, ratio, alpha, braking, modes,
+                                                                 x_over_l):
+    speed = speed_of(beam, alpha)
+    motion = Motion(speed, braking * speed**2 / beam.length)
+    exit_time = motion.exit_time(beam.length)
+    steps = max(20, math.ceil(omega_max(beam, modes) * exit_time / 0.25))
+    free = beam.supports.split("-")[1] != "free"  # nothing jumps at the exit
+    after = (steps // 2 - 0.25) * exit_time / steps if free else 0.0  # steps // 2 free steps of the coarse grid
+    system = build_system(beam, vehicle(kind, beam, ratio), Motion(speed, motion.acceleration, after), modes=modes)
+    coarse, fine = simulate(system, steps=steps), simulate(system, steps=2 * steps)
+    load = ratio * beam.mass * 9.81
+    atol = 1e-12 * load * beam.length**3 / beam.flexural_rigidity  # 1e-12 of the static deflection scale (m)
+    reference = simulate(system, method="idas", steps=steps, rtol=1e-10, atol=atol)
+    x = x_over_l * beam.length
+    n = coarse.n_samples
+    v_coarse, v_fine, v_ref = coarse.deflection(x), fine.deflection(x)[::2][:n], reference.deflection(x)
+    assert len(v_fine) == len(v_ref) == n
+    scale = np.abs(v_ref).max()
+    estimate = np.abs(v_coarse - v_fine).max() / 3
+    assert np.abs(v_fine - v_ref).max() <= 2 * estimate + 1e-7 * scale
+    assert estimate < 0.01 * scale  # resolved: the comparison means something
+
+
+@pytest.mark.xfail(strict=True, reason="Newmark does not restart at the exit: the first free step uses a(T-), so "
+                                       "free vibration after a free-end exit is first order (see the module docstring)")
+@pytest.mark.parametrize("kind", ["force", "local"])
+def test_free_vibration_after_a_free_end_exit(kind):
+    beam = Beam(7.62, 2.07e11, 4.58e-5, 46.0, "fixed-free")
+    system = build_system(beam, vehicle(kind, beam, 7.5), Motion(50.8, after_exit=0.15), modes=4)
+    reference = simulate(system, method="idas", steps=800, rtol=1e-11, atol=1e-16).deflection(7.62)
+    errors = []
+    for steps in (200, 400):
+        v = simulate(system, steps=steps).deflection(7.62)
+        errors.append(np.abs(v[steps + 1:] - reference[::800 // steps][steps + 1:len(v)]).max())
+    order = math.log2(errors[0] / errors[1])
+    assert order > 1.8, f"observed order {order:.2f} in free vibration (errors {errors[0]:.3g}, {errors[1]:.3g} m)"
