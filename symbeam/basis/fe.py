@@ -138,8 +138,8 @@ def generalized_modes(mass, stiffness, count: int, *, vectors: bool = True):
     """Lowest ``count`` solutions of K v = omega^2 M v for sparse SPD M and K (SciPy).
 
     Solved in the inverse form M v = mu K v (mu = omega^-2, the largest first): dense LAPACK
-    for small problems, shift-invert Lanczos (sigma = 0) for large ones. Returns omega
-    (rad/s, ascending) and, if ``vectors``, V with V^T M V = I.
+    for small problems, sparse Lanczos (SciPy ``eigsh``, which factorises K) for a few modes
+    of a large one. Returns omega (rad/s, ascending) and, if ``vectors``, V with V^T M V = I.
     """
     n = mass.shape[0]
     count = max(1, min(int(count), n))

@@ -136,6 +136,24 @@ def test_assembled_mass_gives_total_mass_and_stiffness_annihilates_rigid_motions
                                                                                  atol=1e-12 * np.max(k))
 
 
+def test_assembly_sums_the_closed_form_element_matrices():
+    beam, basis = _floating_beam()
+    m, _, k = _matrices(basis, beam)
+    nodes = basis.node_coordinates()
+    m_want, k_want = np.zeros_like(m), np.zeros_like(k)
+    for e in range(basis.n_elements):
+        me, ke = closed_form_element_matrices(nodes[e + 1] - nodes[e], beam.mass_per_length * basis.mass_factors[e],
+                                              beam.flexural_rigidity * basis.rigidity_factors[e])
+        m_want[2 * e:2 * e + 4, 2 * e:2 * e + 4] += me
+        k_want[2 * e:2 * e + 4, 2 * e:2 * e + 4] += ke
+    k_want[0, 0] += 1e6
+    k_want[-2, -2] += 2e6
+    k_want[-1, -1] += 5e5
+    assert len(set(np.round(np.diff(nodes), 9))) > 1  # elements of several lengths
+    assert np.max(np.abs(m - m_want)) <= 1e-13 * np.max(np.abs(m_want))
+    assert np.max(np.abs(k - k_want)) <= 1e-13 * np.max(np.abs(k_want))
+
+
 def test_matrices_are_banded_and_supports_remove_dofs():
     basis = FiniteElementBasis(CANTILEVER, 12)
     assert basis.n_dof == 2 * 12  # the clamped node's two DOFs removed
