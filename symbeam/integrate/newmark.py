@@ -77,7 +77,11 @@ def _beam_symbols(system: System, p):
 
 
 def step_function(system: System, beta: float = 0.25, gamma: float = 0.5, solve: str = "structured") -> ca.Function:
-    """One Newmark step: (z_n = [d; v; a], t_{n+1}, h, p) -> z_{n+1}."""
+    """One Newmark step: (z_n = [d; v; a], t_{n+1}, h, p) -> z_{n+1}.
+
+    Repeated subexpressions (the shapes at the axles, built separately by the residual
+    and by the axle matrices) are merged with ``ca.cse``; this changes no operation.
+    """
     n = system.n_dof
     z = ca.SX.sym("z", 3 * n)
     t1, h = ca.SX.sym("t1"), ca.SX.sym("h")
@@ -87,7 +91,126 @@ def step_function(system: System, beta: float = 0.25, gamma: float = 0.5, solve:
     v_pred = v + h * (1 - gamma) * a
     a1 = _acceleration(system, t1, d_pred, v_pred, (gamma * h, beta * h**2), p, solve)
     z1 = ca.vertcat(d_pred + beta * h**2 * a1, v_pred + gamma * h * a1, a1)
-    return ca.Function("newmark_step", [z, t1, h, p], [z1], ["z", "t1", "h", "p"], ["z1"])
+    return ca.Function("newmark_step", [z, t1, h, p], [ca.cse(z1)], ["z", "t1", "h", "p"], ["z1"])
+
+
+def split_step(step: ca.Function) -> tuple[ca.Function, ca.Function]:
+    """Split a step (z, t1, h, p) -> z1 into its state-free part and the recursion.
+
+    Returns ``table``: (t1, h, p) -> g, every maximal subexpression of the step that does
+    not depend on the state z (the shapes at the axles, the axle rows, the structural
+    inverse, the h-constants), and ``core``: (z, g) -> z1, such that
+    ``core(z, table(t1, h, p))`` performs the operations of ``step(z, t1, h, p)``, one for
+    one (``ca.extract_parametric``): the result is the same to the last bit.
+    """
+    z, t1, h, p = step.sx_in()
+    z1 = step(z, t1, h, p)
+    core_expr, symbols, parts = ca.extract_parametric(z1, ca.vertcat(t1, h, p), {"extract_trivial": True})
+    g = ca.vertcat(*symbols) if symbols else ca.SX(0, 1)
+    g_expr = ca.densify(ca.vertcat(*parts)) if parts else ca.SX(0, 1)
+    table = ca.Function("newmark_table", [t1, h, p], [g_expr], ["t1", "h", "p"], ["g"])
+    core = ca.Function("newmark_core", [z, g], [core_expr], ["z", "g"], ["z1"])
+    return table, core
+
+
+def _rows(f: ca.Function, args: list) -> ca.MX:
+    """Evaluate the SX Function ``f`` (column inputs, one column output) on whole rows at once.
+
+    ``args[i]`` is an MX holding ``f``'s input i either as one column (the same for every
+    column of the result) or as ``nnz x W`` columns. Each SX instruction becomes one
+    element-wise MX operation on a 1 x W row (or on a scalar, if it depends on no
+    column-wise input), the same floating-point operation on every column. The result is
+    the ``nnz_out x W`` matrix of ``f``'s output at every column. An element-wise MX
+    operation costs about 0.2 ns per element and 10 ns per operation, the SX virtual
+    machine about 2 ns per instruction, so this is several times faster than ``f.map(W)``.
+    """
+    width = max(a.shape[1] for a in args)
+    work: dict[int, ca.MX] = {}
+    out = [ca.MX(0)] * f.nnz_out(0)
+    for k in range(f.n_instructions()):
+        op = f.instruction_id(k)
+        i = f.instruction_input(k)
+        o = f.instruction_output(k)
+        if op == ca.OP_INPUT:
+            arg = args[i[0]]
+            work[o[0]] = arg[i[1], :] if arg.shape[1] > 1 else arg[i[1]]
+        elif op == ca.OP_OUTPUT:
+            out[o[1]] = work[i[0]]
+        elif op == ca.OP_CONST:
+            work[o[0]] = ca.MX(f.instruction_constant(k))
+        elif len(i) == 1:
+            work[o[0]] = ca.MX.unary(op, work[i[0]])
+        elif len(i) == 2:
+            work[o[0]] = ca.MX.binary(op, work[i[0]], work[i[1]])
+        else:  # pragma: no cover - an SX operation this translation does not know
+            raise NotImplementedError(f"SX operation {op} in {f.name()}")
+    rows = [r if r.shape[1] == width else ca.repmat(r, 1, width) for r in out]
+    return ca.vertcat(*rows) if rows else ca.MX(0, width)
+
+
+def _block_function(core: ca.Function, size: int) -> ca.Function:
+    """``size`` chained calls of ``core`` in one SX Function: (z, G (ng x size)) -> Z (3n x size)."""
+    z0 = ca.SX.sym("z", core.size1_in(0))
+    g = ca.SX.sym("g", core.size1_in(1), size)
+    z, columns = z0, []
+    for j in range(size):
+        z = core(z, g[:, j])
+        columns.append(z)
+    return ca.Function(f"newmark_block{size}", [z0, g], [ca.horzcat(*columns)], ["z", "g"], ["z_next"])
+
+
+def _tower(unit: ca.Function, count: int, base: int = 10) -> list[ca.Function]:
+    """``count`` chained calls of ``unit`` as a few calls of nested ``mapaccum`` levels.
+
+    Level k rolls ``base**k`` units, each level a flat chain of ``base`` calls of the one
+    below, so the graph grows with log(count). (``unit.mapaccum(count)`` builds the same
+    tower plus one unused level above it, ``base`` times wider than all the inputs.)
+    """
+    levels = [unit]
+    while base ** len(levels) <= count:
+        levels.append(levels[-1].mapaccum(f"{unit.name()}_{base ** len(levels)}", base, {"base": -1}))
+    calls = []
+    for k in range(len(levels) - 1, -1, -1):
+        digit, count = divmod(count, base ** k)
+        calls += [levels[k]] * digit
+    return calls
+
+
+def _roll(calls: list[ca.Function], z0: ca.MX, columns: ca.MX, *common: ca.MX) -> ca.MX:
+    """Chain ``calls`` (each (z, C, *common) -> Z, the state fed on from Z's last column) over ``columns``."""
+    start, parts, z = 0, [], z0
+    for call in calls:
+        width = call.size2_in(1)
+        z_part = call(z, columns[:, start:start + width], *common)
+        parts.append(z_part)
+        z = z_part[:, -1]
+        start += width
+    return ca.horzcat(*parts)
+
+
+#: SX instructions per block of chained steps; a block is one call in the graph, and a call
+#: costs about as much as 200 instructions, so a few thousand amortise it
+BLOCK_INSTRUCTIONS = 5000
+#: most steps per block
+MAX_BLOCK = 25
+#: most steps per chunk: a chunk evaluates the state-free part of its steps row-wise, then
+#: rolls the blocks; wider chunks amortise the row operations no further, and the cost of
+#: building a chunk grows with its width
+CHUNK_STEPS = 500
+
+
+def _chunk_function(table: ca.Function, core: ca.Function, width: int, block: int, n_parameters: int) -> ca.Function:
+    """``width`` steps: (z, t (1 x width), h, p) -> Z (3n x width)."""
+    z = ca.MX.sym("z", core.size1_in(0))
+    t = ca.MX.sym("t", 1, width)
+    h = ca.MX.sym("h")
+    p = ca.MX.sym("p", n_parameters)
+    g = _rows(table, [t, h, p])
+    blocks, rest = divmod(width, block)
+    calls = _tower(_block_function(core, block), blocks) if blocks else []
+    if rest:
+        calls.append(_block_function(core, rest))
+    return ca.Function(f"newmark_chunk{width}", [z, t, h, p], [_roll(calls, z, g)], ["z", "t", "h", "p"], ["z_next"])
 
 
 def newmark_function(system: System, steps: int = 500, *, after_exit_steps: int = 0, beta: float = 0.25,
@@ -97,26 +220,36 @@ def newmark_function(system: System, steps: int = 500, *, after_exit_steps: int 
     ``steps`` equal steps cover [0, T] (T: the last axle leaves); ``after_exit_steps``
     more, of the same length, follow in free vibration. Zero initial displacement and
     velocity; the initial acceleration comes from the equations at t = 0.
+
+    The step of :func:`step_function` is split (:func:`split_step`). For each chunk of
+    up to :data:`CHUNK_STEPS` steps, its state-free part (shapes at the axles, axle rows)
+    is evaluated for all the chunk's times at once, row-wise; nested ``mapaccum`` calls
+    then roll the state-dependent part, a block of steps per call. The operations are
+    those of :func:`step_function`, so the result is the same.
     """
     _check(steps, after_exit_steps, beta, gamma, solve)
     key = ("newmark", steps, after_exit_steps, float(beta), float(gamma), solve)
     if key in system._functions:
         return system._functions[key]
-    n = system.n_dof
-    step = step_function(system, beta, gamma, solve)
-    p_sym = ca.SX.sym("p", system.p.shape[0])
+    n, n_p = system.n_dof, system.p.shape[0]
+    table, core = split_step(step_function(system, beta, gamma, solve))
+    p_sym = ca.SX.sym("p", n_p)
     zero = ca.SX.zeros(n)
     a0 = _acceleration(system, 0, zero, zero, (0, 0), p_sym, solve)
     init = ca.Function("newmark_init", [p_sym], [a0, system.exit_time(p_sym) / steps], ["p"], ["a0", "h"])
-    p = ca.MX.sym("p", system.p.shape[0])
+    p = ca.MX.sym("p", n_p)
     a0, h = init(p)
     total = steps + after_exit_steps
     z0 = ca.vertcat(ca.MX.zeros(2 * n), a0)
-    ks = ca.DM(list(range(1, total + 1))).T
-    z = step.mapaccum("newmark_steps", total)(z0, h * ks, h, p)
-    zs = ca.horzcat(z0, z)
-    times = ca.horzcat(0, h * ks)
-    f = ca.Function("newmark", [p], [times, zs[:n, :], zs[n:2 * n, :], zs[2 * n:, :]], ["p"],
+    times = h * ca.DM(list(range(1, total + 1))).T
+    block = max(1, min(MAX_BLOCK, total, BLOCK_INSTRUCTIONS // max(1, core.n_instructions())))
+    width = min(total, block * max(1, CHUNK_STEPS // block))
+    chunks, rest = divmod(total, width)
+    calls = _tower(_chunk_function(table, core, width, block, n_p), chunks)
+    if rest:
+        calls.append(_chunk_function(table, core, rest, block, n_p))
+    zs = ca.horzcat(z0, _roll(calls, z0, times, h, p))
+    f = ca.Function("newmark", [p], [ca.horzcat(0, times), zs[:n, :], zs[n:2 * n, :], zs[2 * n:, :]], ["p"],
                     ["time", "q", "qd", "qdd"])
     system._functions[key] = f
     return f
