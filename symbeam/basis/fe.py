@@ -52,6 +52,7 @@ import scipy.sparse.linalg
 
 from ..beam import Beam
 from ..errors import InputError
+from ..validation import check_integer, check_nonnegative, check_positive, check_real, is_real
 from . import Basis, BeamSymbols
 
 __all__ = ["FiniteElementBasis", "Support", "Spring", "Segment", "SUPPORT_KINDS", "NODE_TOLERANCE",
@@ -160,12 +161,6 @@ def generalized_modes(mass, stiffness, count: int, *, vectors: bool = True):
 
 # -- the beam's layout -----------------------------------------------------------------------
 
-def _number(field: str, value, allowed: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise InputError(field, value, allowed)
-    return float(value)
-
-
 @dataclass(frozen=True)
 class Support:
     """A rigid support at ``position`` (m from the left end): ``kind`` one of :data:`SUPPORT_KINDS`."""
@@ -174,7 +169,7 @@ class Support:
     kind: str = "pinned"
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "position", _number("beam.supports.position", self.position, "a finite number (m)"))
+        object.__setattr__(self, "position", check_real("beam.supports.position", self.position, "m"))
         if self.kind not in SUPPORT_KINDS:
             raise InputError("beam.supports.kind", self.kind, "one of " + ", ".join(SUPPORT_KINDS))
 
@@ -188,12 +183,9 @@ class Spring:
     rotational: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "position", _number("beam.springs.position", self.position, "a finite number (m)"))
+        object.__setattr__(self, "position", check_real("beam.springs.position", self.position, "m"))
         for name, unit in (("translational", "N/m"), ("rotational", "N m/rad")):
-            value = _number(f"beam.springs.{name}", getattr(self, name), f"a finite number >= 0 ({unit})")
-            if value < 0:
-                raise InputError(f"beam.springs.{name}", value, f"a finite number >= 0 ({unit})")
-            object.__setattr__(self, name, value)
+            object.__setattr__(self, name, check_nonnegative(f"beam.springs.{name}", getattr(self, name), unit))
         if self.translational == 0 and self.rotational == 0:
             raise InputError("beam.springs", (self.translational, self.rotational),
                              "a translational or rotational stiffness > 0")
@@ -210,14 +202,23 @@ class Segment:
 
     def __post_init__(self) -> None:
         for name in ("start", "end"):
-            object.__setattr__(self, name, _number(f"beam.segments.{name}", getattr(self, name), "a finite number (m)"))
+            object.__setattr__(self, name, check_real(f"beam.segments.{name}", getattr(self, name), "m"))
         if not self.end > self.start:
             raise InputError("beam.segments", (self.start, self.end), "start < end (a segment of positive length)")
         for name in ("flexural_rigidity_factor", "mass_factor"):
-            value = _number(f"beam.segments.{name}", getattr(self, name), "a finite number > 0 (-)")
-            if value <= 0:
-                raise InputError(f"beam.segments.{name}", value, "a finite number > 0 (-)")
-            object.__setattr__(self, name, value)
+            object.__setattr__(self, name, check_positive(f"beam.segments.{name}", getattr(self, name), "-"))
+
+    @classmethod
+    def from_properties(cls, start: float, end: float, beam: Beam, *, youngs_modulus: float | None = None,
+                        second_moment: float | None = None, mass_per_length: float | None = None) -> Segment:
+        """A segment from absolute properties (Pa, m^4, kg/m; None keeps the beam's), as factors of ``beam``'s."""
+        e = beam.youngs_modulus if youngs_modulus is None else check_positive(
+            "beam.segments.youngs_modulus", youngs_modulus, "Pa")
+        i = beam.second_moment if second_moment is None else check_positive(
+            "beam.segments.second_moment", second_moment, "m^4")
+        m = beam.mass_per_length if mass_per_length is None else check_positive(
+            "beam.segments.mass_per_length", mass_per_length, "kg/m")
+        return cls(start, end, e * i / beam.flexural_rigidity, m / beam.mass_per_length)
 
 
 def span_supports(spans: Sequence[float], *, ends: tuple[str, str] = ("pinned", "pinned"),
@@ -228,7 +229,7 @@ def span_supports(spans: Sequence[float], *, ends: tuple[str, str] = ("pinned", 
     if not spans:
         raise InputError("beam.spans", spans, "at least one span length > 0 (m)")
     for s in spans:
-        if isinstance(s, bool) or not isinstance(s, (int, float)) or not math.isfinite(s) or s <= 0:
+        if not is_real(s) or not math.isfinite(s) or s <= 0:
             raise InputError("beam.spans", spans, "span lengths > 0 (m)")
     if len(ends) != 2 or any(kind not in (*SUPPORT_KINDS, "free") for kind in ends):
         raise InputError("beam.supports.ends", ends, "two of " + ", ".join(SUPPORT_KINDS) + ", free")
@@ -308,8 +309,7 @@ class FiniteElementBasis(Basis):
                  damping_frequencies: tuple[float, float] | None = None):
         if not isinstance(beam, Beam):
             raise InputError("beam", beam, "a symbeam.Beam")
-        if isinstance(n_elements, bool) or not isinstance(n_elements, int) or not 1 <= n_elements <= MAX_ELEMENTS:
-            raise InputError("model.elements", n_elements, f"an integer from 1 to {MAX_ELEMENTS}")
+        n_elements = check_integer("model.elements", n_elements, 1, MAX_ELEMENTS)
         self.beam = beam
         length = beam.length
         tol = NODE_TOLERANCE * length
@@ -337,15 +337,13 @@ class FiniteElementBasis(Basis):
                 raise InputError("beam.segments", ((a.start, a.end), (b.start, b.end)), "segments that do not overlap")
         if rayleigh is not None:
             rayleigh = tuple(rayleigh)
-            if len(rayleigh) != 2 or any(isinstance(v, bool) or not isinstance(v, (int, float))
-                                         or not math.isfinite(v) or v < 0 for v in rayleigh):
+            if len(rayleigh) != 2 or any(not is_real(v) or not math.isfinite(v) or v < 0 for v in rayleigh):
                 raise InputError("beam.rayleigh", rayleigh, "(alpha >= 0 in 1/s, beta >= 0 in s)")
             rayleigh = (float(rayleigh[0]), float(rayleigh[1]))
         self.rayleigh = rayleigh or (0.0, 0.0)
         if damping_frequencies is not None:
             pair = tuple(damping_frequencies)
-            if len(pair) != 2 or any(isinstance(v, bool) or not isinstance(v, (int, float))
-                                     or not math.isfinite(v) or v <= 0 for v in pair):
+            if len(pair) != 2 or any(not is_real(v) or not math.isfinite(v) or v <= 0 for v in pair):
                 raise InputError("beam.damping_frequencies", damping_frequencies, "two frequencies > 0 (rad/s)")
             damping_frequencies = (float(pair[0]), float(pair[1]))
         self._damping_frequencies = damping_frequencies

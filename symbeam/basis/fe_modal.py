@@ -33,6 +33,7 @@ import numpy as np
 
 from ..beam import Beam
 from ..errors import InputError
+from ..validation import check_integer
 from . import Basis, BeamSymbols
 from .fe import FiniteElementBasis, generalized_modes
 
@@ -58,8 +59,7 @@ class FiniteElementModalBasis(Basis):
     def __init__(self, elements: FiniteElementBasis, n_modes: int, beam: Beam | None = None):
         if not isinstance(elements, FiniteElementBasis):
             raise InputError("model.basis", elements, "a FiniteElementBasis")
-        if isinstance(n_modes, bool) or not isinstance(n_modes, int) or not 1 <= n_modes <= elements.n_dof:
-            raise InputError("model.modes", n_modes, f"an integer from 1 to {elements.n_dof} (the FE model's DOFs)")
+        n_modes = check_integer("model.modes", n_modes, 1, elements.n_dof)
         beam = elements.beam if beam is None else beam
         if not isinstance(beam, Beam):
             raise InputError("beam", beam, "a symbeam.Beam")

@@ -412,3 +412,13 @@ def test_fe_modes_scale_with_the_beam_symbols_and_are_general_with_springs():
     assert np.allclose(k, np.diag(sprung.nominal_frequencies**2 * _BEAM.mass), rtol=0, atol=1e-9 * np.max(k))
     with pytest.raises(InputError):
         FiniteElementModalBasis(FiniteElementBasis(_BEAM, 2), 10)
+
+
+def test_segments_from_absolute_properties_and_numpy_scalars():
+    segment = Segment.from_properties(2.0, 6.0, _BEAM, youngs_modulus=6e10, mass_per_length=1e4)
+    assert segment.flexural_rigidity_factor == pytest.approx(2.0, rel=1e-15)
+    assert segment.mass_factor == pytest.approx(2.0, rel=1e-15)
+    with pytest.raises(InputError):
+        Segment.from_properties(2.0, 6.0, _BEAM, second_moment=-1.0)
+    basis = FiniteElementBasis(_BEAM, np.int64(6), supports=[(np.float64(0.0), "pinned"), (20.0, "pinned")])
+    assert basis.n_elements == 6 and isinstance(basis.n_elements, int)
