@@ -422,3 +422,15 @@ def test_segments_from_absolute_properties_and_numpy_scalars():
         Segment.from_properties(2.0, 6.0, _BEAM, second_moment=-1.0)
     basis = FiniteElementBasis(_BEAM, np.int64(6), supports=[(np.float64(0.0), "pinned"), (20.0, "pinned")])
     assert basis.n_elements == 6 and isinstance(basis.n_elements, int)
+
+
+def test_structured_newmark_equals_the_dense_solve_with_several_axles():
+    """Woodbury on the banded LDL^T against CasADi's dense solve: same equations, rounding apart."""
+    from symbeam import Motion, MovingForce, MovingMass, build_system, simulate
+    beam = Beam(40.0, 3.5e10, 0.6, 12000.0, damping_ratio=0.02)
+    basis = FiniteElementBasis(beam, 10, supports=span_supports([20.0, 20.0]), springs=[(30.0, 0.0, 1e9)])
+    axles = [MovingMass(5000.0), MovingMass(5000.0, inertia="local", offset=3.0), MovingForce(1e5, offset=6.0)]
+    system = build_system(beam, axles, Motion(30.0, 1.0, after_exit=0.2), basis=basis)
+    structured, dense = simulate(system, steps=100), simulate(system, steps=100, solve="dense")
+    assert np.max(np.abs(structured.q - dense.q)) <= 1e-9 * np.max(np.abs(dense.q))
+    assert np.max(np.abs(dense.q)) > 1e-4  # the axles did load the beam (about 1 mm)
