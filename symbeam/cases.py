@@ -121,6 +121,14 @@ def _is_real(value: Any) -> bool:
     return isinstance(value, numbers.Real) and not isinstance(value, bool)
 
 
+def _as_float(value: numbers.Real) -> float:
+    """float(value), with integers too large for a float (TOML allows any) as +-inf, not OverflowError."""
+    try:
+        return float(value)
+    except OverflowError:
+        return math.inf if value > 0 else -math.inf
+
+
 def _is_integer(value: Any) -> bool:
     return isinstance(value, numbers.Integral) and not isinstance(value, bool)
 
@@ -147,9 +155,9 @@ def _check_number(name: str, value: Any, *, unit: str, low: float | None = None,
     allowed = "a finite number" + (" " + " and ".join(parts) if parts else "") + f" ({unit})"
     if not _is_real(value):
         raise InputError(name, _shown(value), allowed, hint=_type_hint(value))
-    x = float(value)
+    x = _as_float(value)
     if not math.isfinite(x):
-        raise InputError(name, value, allowed)
+        raise InputError(name, _shown(value), allowed)
     if low is not None and (x <= low if low_open else x < low):
         raise InputError(name, value, allowed)
     if high is not None and (x >= high if high_open else x > high):
@@ -161,11 +169,11 @@ def _check_integer(name: str, value: Any, *, low: int, high: int | None = None) 
     allowed = f"an integer >= {low}" if high is None else f"an integer from {low} to {high}"
     if not _is_integer(value):
         hint = _type_hint(value)
-        if _is_real(value) and math.isfinite(value) and float(value).is_integer():
+        if _is_real(value) and math.isfinite(_as_float(value)) and _as_float(value).is_integer():
             hint = "a float: write it without a decimal point"
         raise InputError(name, _shown(value), allowed, hint=hint)
     if value < low or (high is not None and value > high):
-        raise InputError(name, value, allowed)
+        raise InputError(name, _shown(value), allowed)
     return int(value)
 
 
@@ -245,8 +253,8 @@ def _check_point(k: int, x: Any, length: float) -> float:
     allowed = f"a position on the beam, 0 <= x <= {length:g} (m)"
     if not _is_real(x):
         raise InputError(f"output.points[{k}]", _shown(x), allowed, hint=_type_hint(x))
-    if not (math.isfinite(x) and 0 <= x <= length):
-        raise InputError(f"output.points[{k}]", x, allowed)
+    if not (math.isfinite(_as_float(x)) and 0 <= x <= length):
+        raise InputError(f"output.points[{k}]", _shown(x), allowed)
     return float(x)
 
 
@@ -375,28 +383,32 @@ class Case:
             if isinstance(axle, MovingMass) and not math.isfinite(axle.mass * self.gravity):
                 raise InputError("vehicle.mass", axle.mass, "a value with mass * gravity finite (N)")
         travel = length + max(a.offset for a in self.vehicle)
-        if self.motion.speed**2 == 0:  # underflow: Motion.check_exits would divide 0 by 0
-            raise InputError("motion.speed", self.motion.speed, "a finite number > 1.5e-154 (m/s)")
+        # Motion.check_exits squares the speed with **: it must neither underflow (0 / 0 when
+        # a = 0) nor overflow (OverflowError)
+        if not 1.5e-154 < self.motion.speed < 1.3e154:
+            raise InputError("motion.speed", self.motion.speed, "a finite number > 1.5e-154 and < 1.3e154 (m/s)")
         exit_time = self.motion.exit_time(travel)
         if not (math.isfinite(exit_time) and exit_time > 0):
             raise InputError("motion.speed", self.motion.speed,
                              f"a speed that crosses the beam in a finite time (T = {exit_time:g} s)")
         solver = self.solver
+        if (solver.steps + 1) * self.modes > MAX_HISTORY_VALUES:
+            raise InputError("solver.steps", solver.steps,
+                             f"an integer from 1 to {MAX_HISTORY_VALUES // self.modes - 1} with {self.modes} modes "
+                             f"(samples x modes <= {MAX_HISTORY_VALUES:g})")
         step = exit_time / solver.steps
         if not step > 0:
             raise InputError("solver.steps", solver.steps, f"fewer steps: the time step T / steps = {step:g} s")
         roots = characteristic_roots(beam.supports, self.modes)
-        omega_max = float(roots[-1]) ** 2 / length**2 * math.sqrt(beam.flexural_rigidity / beam.mass_per_length)
+        # products, not **: a float ** overflows with OverflowError, a product with inf
+        omega_max = float(roots[-1]) * float(roots[-1]) / (length * length) \
+            * math.sqrt(beam.flexural_rigidity / beam.mass_per_length)
         if not (math.isfinite(omega_max) and omega_max > 0 and math.isfinite(omega_max * step)):
             raise InputError("beam", _Shown(f"omega_{self.modes} = {omega_max:g} rad/s"),
                              "properties whose natural frequencies are finite and > 0")
         after = self.motion.after_exit
         ratio = after / step
         n_after = math.ceil(ratio - 1e-9) if 0 < ratio <= MAX_HISTORY_VALUES else 0 if ratio <= 0 else math.inf
-        if (solver.steps + 1) * self.modes > MAX_HISTORY_VALUES:
-            raise InputError("solver.steps", solver.steps,
-                             f"an integer from 1 to {MAX_HISTORY_VALUES // self.modes - 1} with {self.modes} modes "
-                             f"(samples x modes <= {MAX_HISTORY_VALUES:g})")
         if (solver.steps + 1 + n_after) * self.modes > MAX_HISTORY_VALUES:
             most = (MAX_HISTORY_VALUES // self.modes - solver.steps - 1) * step
             raise InputError("motion.after_exit", after,

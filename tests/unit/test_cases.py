@@ -349,6 +349,11 @@ def test_history_size_is_bounded():
     ("beam__length", 1e308, "beam.mass_per_length"),  # m L overflows
     ("beam__youngs_modulus", 1e300, "beam.second_moment"),  # E I overflows (with I = 1e10 m^4, set below)
     ("motion__speed", 1e-300, "motion.speed"),  # c^2 underflows
+    ("motion__speed", 1e200, "motion.speed"),  # c^2 overflows (a float ** raises OverflowError)
+    ("beam__length", 1e300, "beam"),  # omega_n = beta_n^2 / L^2 sqrt(EI / m) underflows to 0
+    ("beam__length", 10**400, "beam.length"),  # TOML integers are unbounded: float() would overflow
+    ("solver__steps", 10**400, "solver.steps"),
+    ("output__points", [10**400], "output.points[0]"),
     ("vehicle__mass", 1.7e308, "vehicle.mass"),  # Mw g overflows
 ])
 def test_extreme_magnitudes_stop_before_the_solver(key, value, field):
