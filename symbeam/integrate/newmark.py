@@ -20,6 +20,16 @@ uses the Woodbury identity on it, so each step costs O(n k + k^3) on top of appl
 
 The whole traversal is one MX Function of the parameter vector p, so it can be mapped
 over parameters, differentiated and code-generated.
+
+Evaluation. Most of a step does not depend on the state z = [d; v; a]: the shapes at
+the axles, the axle rows w_k, S^-1 u_k, the h-constants. :func:`split_step` separates
+that part (``ca.extract_parametric``) from the state recursion. For each chunk of up to
+:data:`CHUNK_STEPS` steps the state-free part is evaluated for all the chunk's times at
+once, as element-wise MX operations on rows (:func:`_rows`); the recursion then runs in
+the SX virtual machine, :data:`MAX_BLOCK` steps per SX call, the calls rolled by nested
+``mapaccum``. Every floating-point operation is the one :func:`step_function` performs,
+so the results are the same to the last bit; only the order of evaluation changes.
+Nothing is tabulated across calls: every parameter stays an input.
 """
 
 from __future__ import annotations
@@ -29,7 +39,7 @@ import casadi as ca
 from ..errors import InputError
 from ..system import System
 
-__all__ = ["newmark_function", "SOLVES"]
+__all__ = ["newmark_function", "step_function", "split_step", "SOLVES"]
 
 SOLVES = ("structured", "dense")
 
@@ -80,7 +90,9 @@ def step_function(system: System, beta: float = 0.25, gamma: float = 0.5, solve:
     """One Newmark step: (z_n = [d; v; a], t_{n+1}, h, p) -> z_{n+1}.
 
     Repeated subexpressions (the shapes at the axles, built separately by the residual
-    and by the axle matrices) are merged with ``ca.cse``; this changes no operation.
+    and by the axle matrices) are merged with ``ca.cse``, which changes no operation, for
+    steps of up to :data:`SPLIT_LIMIT` instructions (above, CSE costs more time to build
+    than it saves on a traversal).
     """
     n = system.n_dof
     z = ca.SX.sym("z", 3 * n)
@@ -91,42 +103,50 @@ def step_function(system: System, beta: float = 0.25, gamma: float = 0.5, solve:
     v_pred = v + h * (1 - gamma) * a
     a1 = _acceleration(system, t1, d_pred, v_pred, (gamma * h, beta * h**2), p, solve)
     z1 = ca.vertcat(d_pred + beta * h**2 * a1, v_pred + gamma * h * a1, a1)
+    step = ca.Function("newmark_step", [z, t1, h, p], [z1], ["z", "t1", "h", "p"], ["z1"])
+    if step.n_instructions() > SPLIT_LIMIT:
+        return step
     return ca.Function("newmark_step", [z, t1, h, p], [ca.cse(z1)], ["z", "t1", "h", "p"], ["z1"])
 
 
 def split_step(step: ca.Function) -> tuple[ca.Function, ca.Function]:
     """Split a step (z, t1, h, p) -> z1 into its state-free part and the recursion.
 
-    Returns ``table``: (t1, h, p) -> g, every maximal subexpression of the step that does
-    not depend on the state z (the shapes at the axles, the axle rows, the structural
-    inverse, the h-constants), and ``core``: (z, g) -> z1, such that
-    ``core(z, table(t1, h, p))`` performs the operations of ``step(z, t1, h, p)``, one for
-    one (``ca.extract_parametric``): the result is the same to the last bit.
+    Returns ``table``: (t1, h, p) -> (g_t, g_c), every maximal subexpression of the step
+    that does not depend on the state z: in g_t those that depend on the time t1 (the
+    shapes at the axles, the axle rows), in g_c those that do not (the structural inverse,
+    the h-constants); and ``core``: (z, g_t, g_c) -> z1, such that
+    ``core(z, *table(t1, h, p))`` performs the operations of ``step(z, t1, h, p)``, one
+    for one (``ca.extract_parametric``): the result is the same to the last bit.
     """
     z, t1, h, p = step.sx_in()
     z1 = step(z, t1, h, p)
     core_expr, symbols, parts = ca.extract_parametric(z1, ca.vertcat(t1, h, p), {"extract_trivial": True})
-    g = ca.vertcat(*symbols) if symbols else ca.SX(0, 1)
-    g_expr = ca.densify(ca.vertcat(*parts)) if parts else ca.SX(0, 1)
-    table = ca.Function("newmark_table", [t1, h, p], [g_expr], ["t1", "h", "p"], ["g"])
-    core = ca.Function("newmark_core", [z, g], [core_expr], ["z", "g"], ["z1"])
+    timed = ca.which_depends(ca.vertcat(*parts), t1, 1, True) if parts else []
+    groups = []
+    for flag in (True, False):
+        chosen = [k for k, f in enumerate(timed) if bool(f) == flag]
+        groups.append((ca.vertcat(*[symbols[k] for k in chosen]) if chosen else ca.SX(0, 1),
+                       ca.densify(ca.vertcat(*[parts[k] for k in chosen])) if chosen else ca.SX(0, 1)))
+    (g_t, e_t), (g_c, e_c) = groups
+    table = ca.Function("newmark_table", [t1, h, p], [e_t, e_c], ["t1", "h", "p"], ["g_t", "g_c"])
+    core = ca.Function("newmark_core", [z, g_t, g_c], [core_expr], ["z", "g_t", "g_c"], ["z1"])
     return table, core
 
 
-def _rows(f: ca.Function, args: list) -> ca.MX:
-    """Evaluate the SX Function ``f`` (column inputs, one column output) on whole rows at once.
+def _rows(f: ca.Function, args: list, widths: list[int]) -> list[ca.MX]:
+    """Evaluate the SX Function ``f`` (column inputs and outputs) on whole rows at once.
 
     ``args[i]`` is an MX holding ``f``'s input i either as one column (the same for every
     column of the result) or as ``nnz x W`` columns. Each SX instruction becomes one
     element-wise MX operation on a 1 x W row (or on a scalar, if it depends on no
-    column-wise input), the same floating-point operation on every column. The result is
-    the ``nnz_out x W`` matrix of ``f``'s output at every column. An element-wise MX
-    operation costs about 0.2 ns per element and 10 ns per operation, the SX virtual
-    machine about 2 ns per instruction, so this is several times faster than ``f.map(W)``.
+    column-wise input): the same floating-point operation on every column. Output j is
+    returned as an ``nnz x widths[j]`` matrix (``widths[j]`` is W or 1). An element-wise
+    MX operation costs about 0.2 ns per element plus 10 ns, the SX virtual machine about
+    2 ns per instruction, so this is several times faster than ``f.map(W)``.
     """
-    width = max(a.shape[1] for a in args)
     work: dict[int, ca.MX] = {}
-    out = [ca.MX(0)] * f.nnz_out(0)
+    out = [[ca.MX(0)] * f.nnz_out(j) for j in range(f.n_out())]
     for k in range(f.n_instructions()):
         op = f.instruction_id(k)
         i = f.instruction_input(k)
@@ -135,7 +155,7 @@ def _rows(f: ca.Function, args: list) -> ca.MX:
             arg = args[i[0]]
             work[o[0]] = arg[i[1], :] if arg.shape[1] > 1 else arg[i[1]]
         elif op == ca.OP_OUTPUT:
-            out[o[1]] = work[i[0]]
+            out[o[0]][o[1]] = work[i[0]]
         elif op == ca.OP_CONST:
             work[o[0]] = ca.MX(f.instruction_constant(k))
         elif len(i) == 1:
@@ -144,19 +164,24 @@ def _rows(f: ca.Function, args: list) -> ca.MX:
             work[o[0]] = ca.MX.binary(op, work[i[0]], work[i[1]])
         else:  # pragma: no cover - an SX operation this translation does not know
             raise NotImplementedError(f"SX operation {op} in {f.name()}")
-    rows = [r if r.shape[1] == width else ca.repmat(r, 1, width) for r in out]
-    return ca.vertcat(*rows) if rows else ca.MX(0, width)
+    result = []
+    for rows, width in zip(out, widths):
+        rows = [r if r.shape[1] == width else ca.repmat(r, 1, width) for r in rows]
+        result.append(ca.vertcat(*rows) if rows else ca.MX(0, width))
+    return result
 
 
 def _block_function(core: ca.Function, size: int) -> ca.Function:
-    """``size`` chained calls of ``core`` in one SX Function: (z, G (ng x size)) -> Z (3n x size)."""
+    """``size`` chained calls of ``core`` in one SX Function: (z, G_t (. x size), g_c) -> Z (3n x size)."""
     z0 = ca.SX.sym("z", core.size1_in(0))
-    g = ca.SX.sym("g", core.size1_in(1), size)
+    g_t = ca.SX.sym("g_t", core.size1_in(1), size)
+    g_c = ca.SX.sym("g_c", core.size1_in(2))
     z, columns = z0, []
     for j in range(size):
-        z = core(z, g[:, j])
+        z = core(z, g_t[:, j], g_c)
         columns.append(z)
-    return ca.Function(f"newmark_block{size}", [z0, g], [ca.horzcat(*columns)], ["z", "g"], ["z_next"])
+    return ca.Function(f"newmark_block{size}", [z0, g_t, g_c], [ca.horzcat(*columns)], ["z", "g_t", "g_c"],
+                       ["z_next"])
 
 
 def _tower(unit: ca.Function, count: int, base: int = 10) -> list[ca.Function]:
@@ -188,6 +213,11 @@ def _roll(calls: list[ca.Function], z0: ca.MX, columns: ca.MX, *common: ca.MX) -
     return ca.horzcat(*parts)
 
 
+#: steps of more SX instructions are rolled as they are, neither CSE'd nor split. The split
+#: costs build time (15-50 us per instruction of the step) and pays it back after 10 to 20
+#: traversals; this limit keeps the extra build time under about a second (it splits modal
+#: bases up to about 90 modes and finite elements up to about 80 elements)
+SPLIT_LIMIT = 20000
 #: SX instructions per block of chained steps; a block is one call in the graph, and a call
 #: costs about as much as 200 instructions, so a few thousand amortise it
 BLOCK_INSTRUCTIONS = 5000
@@ -205,12 +235,13 @@ def _chunk_function(table: ca.Function, core: ca.Function, width: int, block: in
     t = ca.MX.sym("t", 1, width)
     h = ca.MX.sym("h")
     p = ca.MX.sym("p", n_parameters)
-    g = _rows(table, [t, h, p])
+    g_t, g_c = _rows(table, [t, h, p], [width, 1])
     blocks, rest = divmod(width, block)
     calls = _tower(_block_function(core, block), blocks) if blocks else []
     if rest:
         calls.append(_block_function(core, rest))
-    return ca.Function(f"newmark_chunk{width}", [z, t, h, p], [_roll(calls, z, g)], ["z", "t", "h", "p"], ["z_next"])
+    return ca.Function(f"newmark_chunk{width}", [z, t, h, p], [_roll(calls, z, g_t, g_c)], ["z", "t", "h", "p"],
+                       ["z_next"])
 
 
 def newmark_function(system: System, steps: int = 500, *, after_exit_steps: int = 0, beta: float = 0.25,
@@ -221,7 +252,8 @@ def newmark_function(system: System, steps: int = 500, *, after_exit_steps: int 
     more, of the same length, follow in free vibration. Zero initial displacement and
     velocity; the initial acceleration comes from the equations at t = 0.
 
-    The step of :func:`step_function` is split (:func:`split_step`). For each chunk of
+    The step of :func:`step_function` is split (:func:`split_step`) if it has at most
+    :data:`SPLIT_LIMIT` instructions (else rolled as it is). For each chunk of
     up to :data:`CHUNK_STEPS` steps, its state-free part (shapes at the axles, axle rows)
     is evaluated for all the chunk's times at once, row-wise; nested ``mapaccum`` calls
     then roll the state-dependent part, a block of steps per call. The operations are
@@ -232,7 +264,7 @@ def newmark_function(system: System, steps: int = 500, *, after_exit_steps: int 
     if key in system._functions:
         return system._functions[key]
     n, n_p = system.n_dof, system.p.shape[0]
-    table, core = split_step(step_function(system, beta, gamma, solve))
+    step = step_function(system, beta, gamma, solve)
     p_sym = ca.SX.sym("p", n_p)
     zero = ca.SX.zeros(n)
     a0 = _acceleration(system, 0, zero, zero, (0, 0), p_sym, solve)
@@ -242,14 +274,24 @@ def newmark_function(system: System, steps: int = 500, *, after_exit_steps: int 
     total = steps + after_exit_steps
     z0 = ca.vertcat(ca.MX.zeros(2 * n), a0)
     times = h * ca.DM(list(range(1, total + 1))).T
+    if step.n_instructions() > SPLIT_LIMIT:
+        zs = ca.horzcat(z0, step.mapaccum("newmark_steps", total)(z0, times, h, p))
+    else:
+        zs = ca.horzcat(z0, _split_traversal(step, z0, times, h, p))
+    f = ca.Function("newmark", [p], [ca.horzcat(0, times), zs[:n, :], zs[n:2 * n, :], zs[2 * n:, :]], ["p"],
+                    ["time", "q", "qd", "qdd"])
+    system._functions[key] = f
+    return f
+
+
+def _split_traversal(step: ca.Function, z0: ca.MX, times: ca.MX, h: ca.MX, p: ca.MX) -> ca.MX:
+    """The states after each of the steps at ``times`` (1 x N), by chunks of the split step."""
+    table, core = split_step(step)
+    total, n_p = times.shape[1], p.shape[0]
     block = max(1, min(MAX_BLOCK, total, BLOCK_INSTRUCTIONS // max(1, core.n_instructions())))
     width = min(total, block * max(1, CHUNK_STEPS // block))
     chunks, rest = divmod(total, width)
     calls = _tower(_chunk_function(table, core, width, block, n_p), chunks)
     if rest:
         calls.append(_chunk_function(table, core, rest, block, n_p))
-    zs = ca.horzcat(z0, _roll(calls, z0, times, h, p))
-    f = ca.Function("newmark", [p], [ca.horzcat(0, times), zs[:n, :], zs[n:2 * n, :], zs[2 * n:, :]], ["p"],
-                    ["time", "q", "qd", "qdd"])
-    system._functions[key] = f
-    return f
+    return _roll(calls, z0, times, h, p)
