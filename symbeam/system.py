@@ -13,6 +13,7 @@ check that the derived matrices equal it.
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -80,6 +81,8 @@ class System:
         for name, value in overrides.items():
             if name not in self.parameter_names:
                 raise InputError(f"parameter {name!r}", value, "one of " + ", ".join(self.parameter_names))
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                raise InputError(f"parameter {name!r}", value, "a real number (SI units)")
             values[self.parameter_names.index(name)] = float(value)
         return values
 
