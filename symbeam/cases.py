@@ -476,9 +476,9 @@ def load_case(path: str | Path) -> Case:
     if not path.is_file():
         hint = None
         if path.parent.is_dir():
-            names = [p.name for p in path.parent.iterdir() if p.suffix == ".toml"]
-            close = difflib.get_close_matches(path.name, names, n=1)
-            hint = f"did you mean {close[0]!r}?" if close else None
+            stems = {p.stem: p.name for p in path.parent.iterdir() if p.suffix == ".toml"}
+            close = difflib.get_close_matches(path.stem, list(stems), n=1, cutoff=0.7)
+            hint = f"did you mean {stems[close[0]]!r}?" if close else None
         what = "a directory" if path.is_dir() else "no such file"
         raise InputError("case file", str(path), "an existing TOML file", hint=hint or what)
     try:

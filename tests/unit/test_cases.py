@@ -374,6 +374,8 @@ def test_missing_file_is_named(tmp_path):
     error = raises_naming(lambda: load_case(tmp_path / "fig6.toml"), "case file", str(tmp_path / "fig6.toml"),
                           "an existing TOML file", "did you mean 'fig6b.toml'?")
     assert error.value == str(tmp_path / "fig6.toml")
+    error = raises_naming(lambda: load_case(tmp_path / "other.toml"), "case file", "(no such file)")
+    assert "did you mean" not in str(error)  # no unrelated suggestion
     raises_naming(lambda: load_case(tmp_path), "case file", "a directory")
     raises_naming(lambda: load_case(None), "case file", "a path")
 
