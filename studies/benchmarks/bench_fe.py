@@ -13,8 +13,9 @@ The paper's fixed-free cantilever (L = 7.62 m) crossed by the full moving mass (
   solved densely by CasADi's SX ``solve`` (only for small meshes: its instruction count
   grows as n^3, 16.5 million per step at 100 elements, five minutes to build).
 
-Times are medians over ``--repeats`` evaluations of the built Function (build time apart);
-ratios are between rows of this run. Run:
+Times are medians over ``--repeats`` evaluations of each built Function (build time apart),
+taken in interleaved rounds so that the machine's load weighs on every row alike; ratios
+are between rows of this run. Run:
 
     /tmp/venv/bin/python studies/benchmarks/bench_fe.py
     /tmp/venv/bin/python studies/benchmarks/bench_fe.py --elements 10 100 1000 --dense 10 30 --repeats 5
@@ -38,26 +39,17 @@ BEAM = Beam(7.62, 2.07e11, 4.58e-5, 46.0, "fixed-free")
 STEPS = 500
 
 
-def median_time(f, args, repeats: int) -> float:
-    f(*args)  # warm-up
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        f(*args)
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
-
-
-def measure(n_elements: int, repeats: int, dense: bool) -> dict:
-    row = {"elements": n_elements}
+def build(n_elements: int, dense: bool) -> dict:
+    """Build the traversal Functions of one mesh (timed apart) and check that they agree."""
+    row = {"elements": n_elements, "timed": {}}
     start = time.perf_counter()
     system = build_system(BEAM, MovingMass(2629.0), Motion(50.8), basis=FiniteElementBasis(BEAM, n_elements))
     traversal = newmark_function(system, STEPS)
     row["build"] = time.perf_counter() - start
     row["dofs"] = system.n_dof
     p = system.defaults
-    row["simulate"] = median_time(traversal, [p], repeats)
     _, q, _, qdd = (np.asarray(o) for o in traversal(p))
+    row["timed"]["simulate"] = (traversal, [p])
 
     step = step_function(system)
     row["instructions"] = step.n_instructions()
@@ -65,7 +57,7 @@ def measure(n_elements: int, repeats: int, dense: bool) -> dict:
     h = float(system.exit_time(p)) / STEPS
     z0 = np.concatenate([np.zeros(2 * system.n_dof), qdd[:, 0]])
     times = h * np.arange(1, STEPS + 1)[None, :]
-    row["vm step"] = median_time(rolled, [z0, times, h, p], repeats)
+    row["timed"]["vm step"] = (rolled, [z0, times, h, p])
     z = np.asarray(rolled(z0, times, h, p))
     row["vm vs simulate"] = float(np.max(np.abs(z[:system.n_dof] - q[:, 1:])))
     if dense:
@@ -73,9 +65,23 @@ def measure(n_elements: int, repeats: int, dense: bool) -> dict:
         dense_traversal = newmark_function(system, STEPS, solve="dense")
         row["dense build"] = time.perf_counter() - start
         row["dense instructions"] = step_function(system, solve="dense").n_instructions()
-        row["dense"] = median_time(dense_traversal, [p], max(1, min(repeats, 3)))
+        row["timed"]["dense"] = (dense_traversal, [p])
         row["dense vs structured"] = float(np.max(np.abs(np.asarray(dense_traversal(p)[1]) - q)))
     return row
+
+
+def time_rows(rows: list[dict], repeats: int) -> None:
+    """Median times, measured in interleaved rounds (every Function once per round), so that a
+    change of machine load during the run affects all rows alike."""
+    samples = {(i, name): [] for i, r in enumerate(rows) for name in r["timed"]}
+    for _ in range(repeats + 1):  # the first round warms up and is dropped
+        for (i, name), values in samples.items():
+            f, args = rows[i]["timed"][name]
+            start = time.perf_counter()
+            f(*args)
+            values.append(time.perf_counter() - start)
+    for (i, name), values in samples.items():
+        rows[i][name] = statistics.median(values[1:])
 
 
 def main() -> None:
@@ -88,7 +94,8 @@ def main() -> None:
     sizes = sorted(set(args.elements) | set(args.dense))
     print(f"casadi {ca.__version__}, numpy {np.__version__}, Python {platform.python_version()}, "
           f"{platform.machine()}; {STEPS} steps, full moving mass on the fixed-free cantilever")
-    rows = [measure(n, args.repeats, n in args.dense) for n in sizes]
+    rows = [build(n, n in args.dense) for n in sizes]
+    time_rows(rows, args.repeats)
     header = (f"{'elements':>8} {'DOFs':>5} {'step instr':>10} {'build s':>8} {'simulate s':>10} {'us/step':>8} "
               f"{'vm step s':>10} {'dense s':>9} {'dense/simulate':>14} {'max|dq|':>9}")
     print(header)
