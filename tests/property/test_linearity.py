@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
-from property_helpers import FEW, SOME, beams, log_uniform, relative_error, speed_of
+from property_helpers import SOME, beams, log_uniform, relative_error, speed_of
 
 from symbeam import Motion, MovingForce, MovingMass, build_system, simulate
 
@@ -66,7 +66,7 @@ def test_moving_mass_response_is_linear_in_gravity(beam, alpha, ratio, inertia, 
 
 @given(beam=beams(damping=True), alpha=st.floats(0.05, 1.5), lead=log_uniform(1e2, 1e6),
        trail=log_uniform(1e2, 1e6), j=st.integers(1, 20), modes=st.integers(1, 8), xi=st.floats(0.0, 1.0))
-@FEW
+@SOME
 def test_two_moving_forces_superpose(beam, alpha, lead, trail, j, modes, xi):
     speed, length = speed_of(beam, alpha), beam.length
     gap = j * length / 20
