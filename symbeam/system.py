@@ -150,7 +150,7 @@ class System:
             phi = self.basis.shapes(x, self.beam_symbols)
             d2 = ca.jacobian(ca.jacobian(phi, x), x)
             v = ca.dot(phi, self.q)
-            moment = self.beam_symbols.flexural_rigidity * ca.dot(d2, self.q)
+            moment = self.basis.flexural_rigidity_at(x, self.beam_symbols) * ca.dot(d2, self.q)
             return ca.Function("field", [x, self.q, self.p], [v, moment], ["x", "q", "p"],
                                ["deflection", "bending_moment"])
         return self._cached("field", build)

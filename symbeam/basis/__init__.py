@@ -42,7 +42,7 @@ class Basis:
 
     #: number of generalised coordinates
     n_dof: int
-    #: "diagonal" when mass, damping and stiffness are all diagonal, else "general"
+    #: "diagonal" when mass, damping and stiffness are all diagonal, "banded" for elements, else "general"
     structure: str = "general"
 
     def shapes(self, x: ca.SX, beam: BeamSymbols) -> ca.SX:  # pragma: no cover - interface
@@ -56,6 +56,10 @@ class Basis:
 
     def stiffness(self, beam: BeamSymbols) -> ca.SX:  # pragma: no cover - interface
         raise NotImplementedError
+
+    def flexural_rigidity_at(self, x, beam: BeamSymbols):
+        """EI at x (N m^2); uniform by default (a basis with segments overrides it)."""
+        return beam.flexural_rigidity
 
     def solve_structural(self, c_m, c_c, c_k, beam: BeamSymbols, rhs: ca.SX) -> ca.SX:
         """(c_m M + c_c C + c_k K)^-1 rhs; the default is a dense solve."""

@@ -591,6 +591,24 @@ class FiniteElementBasis(Basis):
         return int(np.clip(np.searchsorted(self.node_positions[1:-1] - NODE_TOLERANCE, xi, side="right"),
                            0, self.n_elements - 1))
 
+    def _element_indicators(self, xi):
+        """(steps, indicators) at xi = x / L: steps[j-1] = 1 iff the element index >= j,
+        indicators[e] = 1 iff x is in element e (the right element on a node)."""
+        steps = [xi >= float(p - NODE_TOLERANCE) for p in self.node_positions[1:-1]]
+        indicators = [1 - steps[0]] if steps else [1]
+        indicators += [steps[j] - steps[j + 1] for j in range(len(steps) - 1)]
+        if steps:
+            indicators.append(steps[-1])
+        return steps, indicators
+
+    def flexural_rigidity_at(self, x, beam: BeamSymbols) -> ca.SX:
+        """EI at x (N m^2): the beam's times the segment factor of the element holding x."""
+        if np.all(self.rigidity_factors == 1.0):
+            return beam.flexural_rigidity
+        _, indicators = self._element_indicators(x / beam.length)
+        factor = sum(float(f) * ind for f, ind in zip(self.rigidity_factors, indicators))
+        return beam.flexural_rigidity * factor
+
     def shapes(self, x, beam: BeamSymbols, *, scaled: bool = False) -> ca.SX:
         """U(x) (n_dof x 1): the global shape functions at x (m), a CasADi expression.
 
@@ -601,13 +619,8 @@ class FiniteElementBasis(Basis):
         entries divided by L (the scaled DOFs (v, L theta) of :mod:`symbeam.basis.fe_modal`).
         """
         xi = x / beam.length
-        interior = self.node_positions[1:-1]
         lam = self.element_lengths
-        steps = [xi >= float(p - NODE_TOLERANCE) for p in interior]  # steps[j-1] = 1 iff element >= j
-        indicators = [1 - steps[0]] if steps else [1]
-        indicators += [steps[j] - steps[j + 1] for j in range(len(steps) - 1)]
-        if steps:
-            indicators.append(steps[-1])
+        steps, indicators = self._element_indicators(xi)
         start = 0
         width = float(lam[0])
         for j, step in enumerate(steps, start=1):

@@ -95,6 +95,10 @@ class FiniteElementModalBasis(Basis):
         """phi(x) (n_modes x 1): the eigenvectors times the Hermite functions at x (m)."""
         return ca.DM(self.vectors.T) @ self.elements.shapes(x, beam, scaled=True)
 
+    def flexural_rigidity_at(self, x, beam: BeamSymbols):
+        """EI at x (N m^2), with the element model's segment factors."""
+        return self.elements.flexural_rigidity_at(x, beam)
+
     def mass(self, beam: BeamSymbols) -> ca.SX:
         """m L I (kg)."""
         return ca.diag(ca.repmat(beam.mass_per_length * beam.length, self.n_dof, 1))

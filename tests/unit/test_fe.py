@@ -434,3 +434,26 @@ def test_structured_newmark_equals_the_dense_solve_with_several_axles():
     structured, dense = simulate(system, steps=100), simulate(system, steps=100, solve="dense")
     assert np.max(np.abs(structured.q - dense.q)) <= 1e-9 * np.max(np.abs(dense.q))
     assert np.max(np.abs(dense.q)) > 1e-4  # the axles did load the beam (about 1 mm)
+
+
+def test_bending_moment_uses_the_segment_rigidity():
+    """Cantilever, tip force P, a segment with 3x EI: the moment is statics, P (L - x), whatever
+    the stiffness (Hermite elements are exact for this cubic deflection), so EI(x) v'' must use
+    the segment's EI. With the uniform EI the moment inside the segment would be off by 3x."""
+    import casadi as ca
+
+    from symbeam import Beam, Motion, MovingForce, build_system
+    from symbeam.basis.fe import FiniteElementBasis
+
+    beam = Beam(8.0, 2.0e11, 1.0e-4, 50.0, "fixed-free")
+    fe = FiniteElementBasis(beam, 8, segments=[(2.0, 4.0, 3.0, 1.0)])
+    force = 1.0e4
+    system = build_system(beam, MovingForce(force), Motion(10.0), basis=fe)
+    p = system.parameters()
+    t_tip = float(system.exit_time(p))
+    _, _, k, f = system.matrices(t_tip, p)  # the force at the free end
+    q = np.linalg.solve(np.array(ca.densify(k)), np.array(f).ravel())
+    for x in (1.0, 2.5, 3.5, 6.0):
+        _, moment = system.field(x, q, p)
+        # sign: v'' < 0 under a downward tip force (hogging), so EI v'' = -P (L - x)
+        assert float(moment) == pytest.approx(-force * (8.0 - x), rel=1e-9)
