@@ -158,6 +158,8 @@ def _rows(f: ca.Function, args: list, widths: list[int]) -> list[ca.MX]:
             out[o[0]][o[1]] = work[i[0]]
         elif op == ca.OP_CONST:
             work[o[0]] = ca.MX(f.instruction_constant(k))
+        elif op == ca.OP_CALL:
+            raise NotImplementedError(f"a Function call inside {f.name()}")
         elif len(i) == 1:
             work[o[0]] = ca.MX.unary(op, work[i[0]])
         elif len(i) == 2:
@@ -274,10 +276,15 @@ def newmark_function(system: System, steps: int = 500, *, after_exit_steps: int 
     total = steps + after_exit_steps
     z0 = ca.vertcat(ca.MX.zeros(2 * n), a0)
     times = h * ca.DM(list(range(1, total + 1))).T
-    if step.n_instructions() > SPLIT_LIMIT:
-        zs = ca.horzcat(z0, step.mapaccum("newmark_steps", total)(z0, times, h, p))
-    else:
-        zs = ca.horzcat(z0, _split_traversal(step, z0, times, h, p))
+    states = None
+    if step.n_instructions() <= SPLIT_LIMIT:
+        try:
+            states = _split_traversal(step, z0, times, h, p)
+        except NotImplementedError:  # an SX operation that _rows cannot evaluate row-wise
+            states = None
+    if states is None:
+        states = step.mapaccum("newmark_steps", total)(z0, times, h, p)
+    zs = ca.horzcat(z0, states)
     f = ca.Function("newmark", [p], [ca.horzcat(0, times), zs[:n, :], zs[n:2 * n, :], zs[2 * n:, :]], ["p"],
                     ["time", "q", "qd", "qdd"])
     system._functions[key] = f
