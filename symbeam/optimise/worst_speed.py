@@ -23,6 +23,8 @@ Method.
    a moving force (k = 1, 2, ...; T = k T_1 / 2) are equally spaced in T too. So the grid
    holds at least n_T points per feature at every speed; a grid uniform in speed would be
    wasteful at high speeds and too coarse at low ones (features in c shrink like c^2).
+   A floor of 32 speeds uniform in c is merged in for the high-speed end, where the T grid
+   is sparse in c (the broad maximum near c / c_cr ~ 0.6).
 2. Candidates: the grid's local maxima (ends included) with a prominence of at least
    1e-3 of the curve's range (sampling scallops are far smaller), refined when their grid
    value is within (1 - cos(pi / n_T)) (max - min) of the best: the most a grid with n_T
@@ -226,11 +228,13 @@ def plot_landscape(result: WorstSpeedResult, ax=None, label: str | None = None):
 
 # -- grid ------------------------------------------------------------------------------------
 def speed_grid(system: System, lower: float, upper: float, *, steps: int = 500, after_exit_steps: int = 0,
-               points_per_period: float = 8.0, minimum: int = 16) -> np.ndarray:
+               points_per_period: float = 8.0, minimum: int = 32) -> np.ndarray:
     """Speeds (m/s, ascending) uniform in traversal time, ``points_per_period`` per feature period.
 
     Spacing dT = T_1 / (points_per_period * theta) in T = (L + d) / c, with T_1 the beam's
     fundamental period and theta = (steps + after_exit_steps) / steps; see the module docstring.
+    A floor of ``minimum`` speeds uniform in c is merged in, so that at high speeds, where the
+    T grid is sparse in c, no gap exceeds (upper - lower) / (minimum - 1).
     """
     lower, upper = _check_range((lower, upper))
     if not is_real(points_per_period) or not points_per_period >= 2:
@@ -239,11 +243,12 @@ def speed_grid(system: System, lower: float, upper: float, *, steps: int = 500, 
     theta = (steps + after_exit_steps) / steps
     period = 2 * math.pi / omega_1
     span = system.travel / lower - system.travel / upper
-    n = max(int(minimum), int(math.ceil(span * points_per_period * theta / period)) + 1)
+    n = max(2, int(math.ceil(span * points_per_period * theta / period)) + 1)
     times = np.linspace(system.travel / upper, system.travel / lower, n)
-    speeds = np.sort(system.travel / times)
-    speeds[0], speeds[-1] = lower, upper
-    return speeds
+    speeds = np.concatenate([system.travel / times, np.linspace(lower, upper, max(int(minimum), 2))])
+    speeds = np.unique(np.clip(speeds, lower, upper))
+    keep = np.concatenate([[True], np.diff(speeds) > 1e-9 * upper])  # drop near-duplicates
+    return speeds[keep]
 
 
 _RANGE = "a pair (start, stop) of speeds in m/s, 0 < start < stop"

@@ -57,9 +57,12 @@ def test_speed_grid_is_uniform_in_traversal_time(force_system):
     times = L / speeds
     period = 2 * math.pi / force_system.natural_frequencies()[0]
     theta = 600 / 500
-    # the spacing is uniform (to rounding) and at most T_1 / (8 theta) by construction
-    assert np.ptp(np.diff(times)) < 1e-12 * times[0]
-    assert -np.diff(times).max() <= period / (8 * theta) * (1 + 1e-12)
+    # no gap in traversal time exceeds T_1 / (8 theta), no gap in speed (150 - 10) / 31
+    assert -np.diff(times).min() <= period / (8 * theta) * (1 + 1e-12)
+    assert np.diff(speeds).max() <= 140.0 / 31 * (1 + 1e-12)
+    # and the T grid is what sets the count: span / dT + 1 points, plus at most the 32 floor ones
+    n_t = math.ceil((L / 10 - L / 150) * 8 * theta / period) + 1
+    assert n_t <= speeds.size <= n_t + 32
     with pytest.raises(InputError):
         speed_grid(force_system, 10.0, 10.0)
 
@@ -236,3 +239,22 @@ steps = 100
     # more damping never raises a single-passage peak here: the optimum is the upper bound
     assert design["converged"] and design["at_bounds"] == ["damping_ratio"]
     assert design["variables"]["damping_ratio"] == pytest.approx(0.05, abs=1e-6)
+
+
+def test_finite_element_basis_fits():
+    """The same search on Hermite elements (10 elements): the static reference is exact at the mid-span node."""
+    from symbeam.basis.fe import FiniteElementBasis
+
+    beam = Beam(L, E, I, M)
+    weight = 5000.0 * 9.81
+    results = []
+    for basis in (None, FiniteElementBasis(beam, 10)):
+        system = build_system(beam, MovingMass(5000.0), Motion(30.0), modes=6, basis=basis)
+        results.append(worst_speed(system, (25.0, 45.0), steps=150, measure="daf"))
+    modal, fe = results
+    # Hermite cubics reproduce the static Euler-Bernoulli solution at nodes exactly
+    assert fe.static.deflection[0] == pytest.approx(-weight * L**3 / (48 * E * I), rel=1e-10)
+    # 10 elements against 6 modes, two discretisations of one beam: their DAFs differ by 3.7e-4
+    # (measured); asserted to 1e-3, and the worst speeds to 0.05 m/s (measured 0.0016)
+    assert fe.daf == pytest.approx(modal.daf, rel=1e-3)
+    assert abs(fe.speed - modal.speed) < 0.05
