@@ -283,6 +283,15 @@ def _check_outputs(outputs) -> tuple[str, ...]:
     return outputs
 
 
+def _check_traversal(system: System, traversal, samples: int) -> None:
+    n, n_p = system.n_dof, system.p.shape[0]
+    shapes = [(1, samples), (n, samples), (n, samples), (n, samples)]
+    if not isinstance(traversal, ca.Function) or traversal.n_in() != 1 or traversal.size_in(0) != (n_p, 1) \
+            or traversal.n_out() != 4 or [traversal.size_out(i) for i in range(4)] != shapes:
+        raise InputError("traversal", traversal, f"a casadi.Function p ({n_p} x 1) -> (time, q, qd, qdd) of sizes "
+                         + ", ".join(f"{r} x {c}" for r, c in shapes))
+
+
 def _steps_after(system: System, steps: int, after_exit_steps: int | None) -> int:
     if after_exit_steps is not None:
         return after_exit_steps
@@ -294,8 +303,8 @@ def _steps_after(system: System, steps: int, after_exit_steps: int | None) -> in
 
 def response_function(system: System, steps: int = 500, points=None, *, outputs=CSV_OUTPUTS,
                       after_exit_steps: int | None = None, beta: float = 0.25, gamma: float = 0.5,
-                      solve: str = "structured", method: str = "newmark",
-                      name: str = "symbeam_response") -> ca.Function:
+                      solve: str = "structured", method: str = "newmark", name: str = "symbeam_response",
+                      traversal: ca.Function | None = None) -> ca.Function:
     """The traversal with its outputs, as one Function of the parameter vector.
 
     Parameters
@@ -320,6 +329,9 @@ def response_function(system: System, steps: int = 500, points=None, *, outputs=
         Must be ``"newmark"``; ``"idas"`` and ``"cvodes"`` raise InputError (no code generation).
     name
         Function name (a C identifier; the symbol of the generated C function).
+    traversal
+        The simulation p -> (time, q, qd, qdd) to wrap, with S columns each; by default
+        :func:`symbeam.integrate.newmark.newmark_function` with the arguments above.
 
     Returns
     -------
@@ -330,9 +342,12 @@ def response_function(system: System, steps: int = 500, points=None, *, outputs=
     outputs = _check_outputs(outputs)
     points = _check_points(system, points)
     n_after = _steps_after(system, steps, after_exit_steps)
-    from .integrate.newmark import newmark_function
-    traversal = newmark_function(system, steps, after_exit_steps=n_after, beta=beta, gamma=gamma, solve=solve)
     samples = steps + n_after + 1
+    if traversal is None:
+        from .integrate.newmark import newmark_function
+        traversal = newmark_function(system, steps, after_exit_steps=n_after, beta=beta, gamma=gamma, solve=solve)
+    else:
+        _check_traversal(system, traversal, samples)
     p = ca.MX.sym("p", system.p.shape[0])
     time, q, qd, qdd = traversal(p)
     values = {"time": time}
@@ -357,7 +372,7 @@ def response_function(system: System, steps: int = 500, points=None, *, outputs=
 
 def jacobian_function(system: System, steps: int = 500, points=None, *, after_exit_steps: int | None = None,
                       beta: float = 0.25, gamma: float = 0.5, solve: str = "structured", method: str = "newmark",
-                      name: str = "symbeam_jacobian") -> ca.Function:
+                      name: str = "symbeam_jacobian", traversal: ca.Function | None = None) -> ca.Function:
     """p -> (deflection, d vec(deflection) / dp): the deflection history at the points and its Jacobian.
 
     ``deflection`` is (points x S) in m; the Jacobian is (points * S x n_p), rows in the
@@ -365,7 +380,8 @@ def jacobian_function(system: System, steps: int = 500, points=None, *, after_ex
     (units m per unit of each parameter). Arguments as in :func:`response_function`.
     """
     response = response_function(system, steps, points, outputs=("deflection",), after_exit_steps=after_exit_steps,
-                                 beta=beta, gamma=gamma, solve=solve, method=method, name=f"{name}_response")
+                                 beta=beta, gamma=gamma, solve=solve, method=method, name=f"{name}_response",
+                                 traversal=traversal)
     p = ca.MX.sym("p", system.p.shape[0])
     deflection = response(p)
     jac = ca.densify(ca.jacobian(ca.vec(deflection), p))
@@ -375,7 +391,7 @@ def jacobian_function(system: System, steps: int = 500, points=None, *, after_ex
 def sweep_function(system: System, steps: int = 500, points=None, count: int = 100, *,
                    outputs=("deflection_min", "deflection_max"), after_exit_steps: int | None = None,
                    beta: float = 0.25, gamma: float = 0.5, solve: str = "structured", method: str = "newmark",
-                   name: str = "symbeam_sweep") -> ca.Function:
+                   name: str = "symbeam_sweep", traversal: ca.Function | None = None) -> ca.Function:
     """``count`` traversals in one call: P (n_p x count) -> each output, side by side.
 
     Column i of P is one parameter vector (e.g. the case's, with ``speed`` varied); output o
@@ -387,7 +403,8 @@ def sweep_function(system: System, steps: int = 500, points=None, count: int = 1
     if isinstance(count, bool) or not isinstance(count, int) or count < 1:
         raise InputError("count", count, "an integer >= 1 (traversals per call)")
     response = response_function(system, steps, points, outputs=outputs, after_exit_steps=after_exit_steps,
-                                 beta=beta, gamma=gamma, solve=solve, method=method, name=f"{name}_response")
+                                 beta=beta, gamma=gamma, solve=solve, method=method, name=f"{name}_response",
+                                 traversal=traversal)
     mapped = response.map(count)
     p = ca.MX.sym("p", system.p.shape[0], count)
     return ca.Function(name, [p], mapped.call([p]), ["p"], list(response.name_out()))
@@ -574,12 +591,13 @@ def write_standalone(system: System, directory: str | os.PathLike, *, steps: int
                      labels: Sequence[str] | None = None, after_exit_steps: int | None = None, beta: float = 0.25,
                      gamma: float = 0.5, solve: str = "structured", method: str = "newmark", jacobian: bool = False,
                      sweep: int = 0, build: bool = True, flags: Sequence[str] = DEFAULT_FLAGS,
-                     compiler: str | None = None, case_name: str = "case") -> dict[str, Path]:
+                     compiler: str | None = None, case_name: str = "case",
+                     traversal: ca.Function | None = None) -> dict[str, Path]:
     """Write the C sources, header, build files and README into ``directory``, and build them.
 
     Parameters
     ----------
-    system, steps, points, after_exit_steps, beta, gamma, solve, method
+    system, steps, points, after_exit_steps, beta, gamma, solve, method, traversal
         As in :func:`response_function`; the program's outputs are :data:`CSV_OUTPUTS`.
     labels
         Point labels for the column names (default: as :func:`symbeam.cases.point_label`).
@@ -609,7 +627,7 @@ def write_standalone(system: System, directory: str | os.PathLike, *, steps: int
     if isinstance(sweep, bool) or not isinstance(sweep, int) or sweep < 0:
         raise InputError("sweep", sweep, "an integer >= 0 (traversals per sweep call; 0: no sweep)")
     n_after = _steps_after(system, steps, after_exit_steps)
-    options = dict(after_exit_steps=n_after, beta=beta, gamma=gamma, solve=solve, method=method)
+    options = dict(after_exit_steps=n_after, beta=beta, gamma=gamma, solve=solve, method=method, traversal=traversal)
     response = response_function(system, steps, points, outputs=CSV_OUTPUTS, **options)
     functions = [response]
     if jacobian:

@@ -351,3 +351,15 @@ def test_cli_codegen_refuses_sundials(tmp_path, capsys):
 def test_codegen_main_source_is_packaged():
     from importlib.resources import files
     assert "int main(" in files("symbeam").joinpath("codegen_main.c").read_text()
+
+
+def test_a_given_traversal_is_wrapped_and_checked():
+    from symbeam.integrate.newmark import newmark_function
+    system = make_system("fixed-free", VEHICLES["full"])
+    given = codegen.response_function(system, 6, traversal=newmark_function(system, 6))
+    default = codegen.response_function(system, 6)
+    p = system.defaults
+    for name, a, b in zip(default.name_out(), given(p), default(p)):
+        assert_close(a, b, name)
+    with pytest.raises(InputError, match="traversal"):
+        codegen.response_function(system, 6, traversal=newmark_function(system, 5))
