@@ -128,7 +128,7 @@ def run_optimise(args, out: str | Path | None = None) -> list[Path]:
 
 
 def _run_design(args, case, steps, points, out: Path) -> list[Path]:
-    from .design import design_scan, minimise_peak
+    from .design import design_scan, minimise_peak, parameter_unit
     from .model import response_model
     from .worst_speed import speed_grid
 
@@ -165,7 +165,7 @@ def _run_design(args, case, steps, points, out: Path) -> list[Path]:
             scan = design_scan(system, {name: values}, speeds, params=p, model=model)
             ax.plot(values, 1e3 * scan, "-o", ms=3, label="worst peak over the speeds")
             ax.plot([result.variables[name]], [1e3 * abs(result.peak)], "*", ms=12, color="C3", label="optimum")
-            ax.set_xlabel(name)
+            ax.set_xlabel(f"{name} [{parameter_unit(name)}]")
             ax.set_ylabel("worst peak |deflection| [mm]")
             ax.grid(True, lw=0.3)
             ax.legend(fontsize=8)

@@ -39,9 +39,21 @@ from ..system import System
 from ..validation import check_integer, is_real
 from .model import ResponseModel, response_model
 
-__all__ = ["DesignVariable", "DesignResult", "minimise_peak", "design_scan", "worst_peak"]
+__all__ = ["DesignVariable", "DesignResult", "minimise_peak", "design_scan", "worst_peak", "parameter_unit", "UNITS"]
 
 CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+
+#: SI unit of each parameter (axle parameters may carry a suffix _2, _3, ...)
+UNITS = {"length": "m", "youngs_modulus": "Pa", "second_moment": "m^4", "mass_per_length": "kg/m",
+         "damping_ratio": "-", "gravity": "m/s^2", "speed": "m/s", "acceleration": "m/s^2", "force": "N",
+         "mass": "kg", "damper_mass": "kg", "damper_frequency": "rad/s", "damper_damping_ratio": "-",
+         "damper_position": "m"}
+
+
+def parameter_unit(name: str) -> str:
+    """The SI unit of the parameter ``name`` ("?" if unknown)."""
+    base = name.rsplit("_", 1)[0] if name.rsplit("_", 1)[-1].isdigit() else name
+    return UNITS.get(base, "?")
 
 
 @dataclass(frozen=True)

@@ -75,6 +75,8 @@ MAX_ROUNDS = 12
 SCREEN_GAIN = 1e-10
 #: log-sum-exp margin of the smoothed envelope, relative to the peak
 SMOOTH_MARGIN = 1e-5
+#: relative distance (of the bracket) within which an IPOPT solution is taken to be on a bound
+SNAP = 1e-7
 #: samples either side of the active one screened for a higher scallop
 NEIGHBOURS = 2
 
@@ -124,7 +126,8 @@ class WorstSpeedResult:
     daf
         |peak| / |v_st| at the peak's point, where a static reference exists, else None.
     point, t_peak, wheel_position, sample
-        Where and when the peak occurs: x (m), t (s), lead-axle position X (m), sample index.
+        Where and when the peak occurs: x (m), t (s), lead-axle position X (m; beyond L + d
+        when the peak occurs in free vibration after the exit), sample index.
     local_maxima
         Local maxima of the curve (grid values, refined ones replaced), by speed.
     grid_speeds, grid_values, grid_peaks
@@ -340,8 +343,12 @@ class _Refiner:
             par = np.concatenate([self.p, e, [ref, scale]])
         res = solver(x0=min(max(start, lower), upper) / scale, lbx=lower / scale, ubx=upper / scale, p=par)
         stats = solver.stats()
+        speed = float(min(max(float(res["x"]) * float(scale), lower), upper))
+        # an interior point method never lands on a bound: within SNAP of one, take the bound
+        snap = SNAP * (upper - lower)
+        speed = float(lower) if speed - lower < snap else float(upper) if upper - speed < snap else speed
         record = RefineSolve(start=float(start), lower=float(lower), upper=float(upper), point=j, sample=k,
-                             speed=min(max(float(res["x"]) * float(scale), lower), upper), value=-float(res["f"]) * ref,
+                             speed=speed, value=-float(res["f"]) * ref,
                              status=str(stats["return_status"]), iterations=int(stats["iter_count"]))
         self.solves.append(record)
         return record
@@ -391,7 +398,7 @@ class _Refiner:
         sign, start = (1 if v2 >= 0 else -1), sol.speed
         if value > best["value"]:
             best = {"speed": sol.speed, "value": value, "point": j, "sample": k, "status": sol.status}
-        tried = set()
+        tried, last_status = set(), sol.status
         for _ in range(MAX_ROUNDS):
             lower, upper = speeds[lo_i], speeds[hi_i]
             sol = self.solve(start, lower, upper, j, k, sign, ref)
@@ -400,7 +407,8 @@ class _Refiner:
                 best.update(status=sol.status, failed=True, last_iterate=sol.speed)
                 return best
             value, j2, k2, v2 = self.measure(sol.speed)
-            tiny = 1e-9 * (upper - lower)
+            last_status = sol.status
+            tiny = SNAP * (upper - lower)
             if value > best["value"] * (1 - 1e-14):
                 best = {"speed": sol.speed, "value": value, "point": j2, "sample": k2, "status": sol.status}
             if (j2, k2) != (j, k) and value > sol.value * (1 + 1e-12):
@@ -416,6 +424,8 @@ class _Refiner:
             if other is None:
                 break
             j, k, start, sign = other
+        if best["status"] == "grid":  # the solves confirmed the grid point (an end of the range)
+            best["status"] = last_status
         return best
 
 

@@ -258,3 +258,20 @@ def test_finite_element_basis_fits():
     # (measured); asserted to 1e-3, and the worst speeds to 0.05 m/s (measured 0.0016)
     assert fe.daf == pytest.approx(modal.daf, rel=1e-3)
     assert abs(fe.speed - modal.speed) < 0.05
+
+
+def test_worst_speed_at_an_end_of_the_range():
+    """The paper's cantilever with the full 2629 kg moving mass (Mw / m L = 7.5): the free-end
+    peak falls with speed over [10, 60] m/s (the tip-loaded system's period, ~1.3 s, exceeds the
+    traversal), so the worst speed is the range's start, reported exactly and flagged."""
+    beam = Beam(7.62, 2.07e11, 4.58e-5, 46.0, "fixed-free")
+    system = build_system(beam, MovingMass(2629.0), Motion(50.8), modes=3)
+    result = worst_speed(system, (10.0, 60.0), points=[7.62], steps=150, after_exit_steps=30)
+    assert result.at_bound and result.speed == 10.0
+    assert result.converged and result.status == "Solve_Succeeded"
+    # the free-end static reference, wheel at the tip: modes normalised to integral phi^2 = L have
+    # |phi_n(L)| = 2, so v = -P L^3 / EI sum_n 4 / beta_n^4 (-> P L^3 / 3 EI with all modes)
+    assert result.static.wheel_position[0] == pytest.approx(7.62, abs=1e-6)
+    betas = (1.8751040687, 4.6940911330, 7.8547574382)
+    series = -2629.0 * 9.81 * 7.62**3 / (2.07e11 * 4.58e-5) * sum(4 / b**4 for b in betas)
+    assert result.static.deflection[0] == pytest.approx(series, rel=1e-9)
