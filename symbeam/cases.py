@@ -212,11 +212,12 @@ def _check_keys(section: str | None, table: Any) -> dict:
     for key in table:
         if key in allowed:
             continue
-        name = f"{section}.{key}" if section else key
+        shown = key if re.fullmatch(r"[A-Za-z0-9_-]+", key) else repr(key)  # a key may hold a newline
+        name = f"{section}.{shown}" if section else shown
         home = _home_of(key, section)
         close = difflib.get_close_matches(key.lower(), allowed, n=1, cutoff=0.6)
         if home:
-            hint = f"{key!r} belongs {home}"
+            hint = f"{shown!r} belongs {home}"
         elif close:
             hint = f"did you mean {close[0]!r}?"
         else:
@@ -400,9 +401,10 @@ class Case:
         if not step > 0:
             raise InputError("solver.steps", solver.steps, f"fewer steps: the time step T / steps = {step:g} s")
         roots = characteristic_roots(beam.supports, self.modes)
-        # products, not **: a float ** overflows with OverflowError, a product with inf
-        omega_max = float(roots[-1]) * float(roots[-1]) / (length * length) \
-            * math.sqrt(beam.flexural_rigidity / beam.mass_per_length)
+        # products, not ** (a float ** overflows with OverflowError, a product to inf), and
+        # beta / L first (L * L may underflow to 0: ZeroDivisionError)
+        alpha = float(roots[-1]) / length
+        omega_max = alpha * alpha * math.sqrt(beam.flexural_rigidity / beam.mass_per_length)
         if not (math.isfinite(omega_max) and omega_max > 0 and math.isfinite(omega_max * step)):
             raise InputError("beam", _Shown(f"omega_{self.modes} = {omega_max:g} rad/s"),
                              "properties whose natural frequencies are finite and > 0")

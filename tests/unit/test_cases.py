@@ -212,6 +212,12 @@ def test_unknown_keys(key, field, hint):
         assert name in str(error)
 
 
+@pytest.mark.parametrize(("key", "field"), [("\nname", "'\\nname'"), ("the speed", "motion.'the speed'")])
+def test_unknown_keys_with_odd_characters_stay_on_one_line(key, field):
+    data = changed(**{key: 1.0}) if key.startswith("\n") else changed(**{f"motion__{key}": 1.0})
+    raises_naming(lambda: parse_case(data), field, "allowed: one of the")
+
+
 def test_sections_must_be_tables():
     raises_naming(lambda: parse_case(changed(beam=3.0)), "beam", "got 3.0", "a table of keys ([beam])")
     raises_naming(lambda: parse_case([1, 2]), "case", "a table of keys")
@@ -351,6 +357,7 @@ def test_history_size_is_bounded():
     ("motion__speed", 1e-300, "motion.speed"),  # c^2 underflows
     ("motion__speed", 1e200, "motion.speed"),  # c^2 overflows (a float ** raises OverflowError)
     ("beam__length", 1e300, "beam"),  # omega_n = beta_n^2 / L^2 sqrt(EI / m) underflows to 0
+    ("beam__length", 1e-200, "beam"),  # ... or overflows (L^2 underflows to 0)
     ("beam__length", 10**400, "beam.length"),  # TOML integers are unbounded: float() would overflow
     ("solver__steps", 10**400, "solver.steps"),
     ("output__points", [10**400], "output.points[0]"),
