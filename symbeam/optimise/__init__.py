@@ -7,7 +7,8 @@ fixed number of steps (so the time step scales with 1/speed), mapped over parame
 columns for sweeps and differentiated exactly by AD through ``mapaccum`` for NLPs.
 
 - :mod:`~symbeam.optimise.model`: histories, static reference, gradients of measures.
-- :mod:`~symbeam.optimise.worst_speed`: the speed maximising the peak deflection or DAF.
+- :mod:`~symbeam.optimise.worst_speed`: the speed maximising the peak deflection or DAF
+  (:mod:`~symbeam.optimise.landscape`: its result and plot).
 - :mod:`~symbeam.optimise.design`: min-max (epigraph) design over a speed grid.
 - :mod:`~symbeam.optimise.identify`: least-squares identification with exact Jacobians.
 - :mod:`~symbeam.optimise.cli`: ``symbeam optimise``.
