@@ -42,17 +42,20 @@ class Motion:
 
     def check_exits(self, distance: float) -> None:
         """Raise InputError if a braking vehicle stops before covering ``distance`` (m)."""
-        disc = self.speed**2 + 2 * self.acceleration * distance
+        if self.acceleration >= 0:
+            return  # never stops (and c * c may underflow to 0 for a tiny c: no 0 / 0 below)
+        disc = self.speed * self.speed + 2 * self.acceleration * distance
         if disc <= 0:
-            stop = self.speed**2 / (-2 * self.acceleration)
+            square = self.speed * self.speed
             raise InputError("motion.acceleration", self.acceleration,
-                             f"a value > {-self.speed**2 / (2 * distance):.6g} m/s^2 so that the vehicle leaves "
-                             f"the beam", hint=f"it would stop after {stop:.6g} m")
+                             f"a value > {-square / (2 * distance):.6g} m/s^2 so that the vehicle leaves "
+                             f"the beam", hint=f"it would stop after {square / (-2 * self.acceleration):.6g} m")
 
     def exit_time(self, distance: float) -> float:
         """Numeric T (s) at which the leading axle has covered ``distance`` (m)."""
         self.check_exits(distance)
-        return 2 * distance / (self.speed + math.sqrt(self.speed**2 + 2 * self.acceleration * distance))
+        # products, not **: a float ** raises OverflowError where a product gives inf
+        return 2 * distance / (self.speed + math.sqrt(self.speed * self.speed + 2 * self.acceleration * distance))
 
 
 def _moving_time(t, speed, acceleration):
@@ -82,4 +85,4 @@ def velocity(t, speed, acceleration):
 def exit_time(distance, speed, acceleration):
     """T (s) with X(T) = distance, symbolic (a CasADi expression) or numeric."""
     sqrt = ca.sqrt if isinstance(distance, (ca.SX, ca.MX)) or isinstance(speed, (ca.SX, ca.MX)) else math.sqrt
-    return 2 * distance / (speed + sqrt(speed**2 + 2 * acceleration * distance))
+    return 2 * distance / (speed + sqrt(speed * speed + 2 * acceleration * distance))

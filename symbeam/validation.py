@@ -25,23 +25,31 @@ def is_integer(value: object) -> bool:
     return isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_))
 
 
+def _finite(value: object) -> bool:
+    """math.isfinite, with integers too large for a float (Python ints are unbounded) as not finite."""
+    try:
+        return math.isfinite(value)
+    except OverflowError:
+        return False
+
+
 def check_real(field: str, value: object, unit: str) -> float:
     """``value`` as a float if it is a finite real number, else InputError."""
-    if not is_real(value) or not math.isfinite(value):
+    if not is_real(value) or not _finite(value):
         raise InputError(field, value, f"a finite number ({unit})")
     return float(value)
 
 
 def check_positive(field: str, value: object, unit: str) -> float:
     """``value`` as a float if it is a finite number > 0, else InputError."""
-    if not is_real(value) or not math.isfinite(value) or value <= 0:
+    if not is_real(value) or not _finite(value) or value <= 0:
         raise InputError(field, value, f"a finite number > 0 ({unit})")
     return float(value)
 
 
 def check_nonnegative(field: str, value: object, unit: str) -> float:
     """``value`` as a float if it is a finite number >= 0, else InputError."""
-    if not is_real(value) or not math.isfinite(value) or value < 0:
+    if not is_real(value) or not _finite(value) or value < 0:
         raise InputError(field, value, f"a finite number >= 0 ({unit})")
     return float(value)
 

@@ -69,7 +69,13 @@ Axle = MovingForce | MovingMass
 
 def as_axles(vehicle) -> tuple[Axle, ...]:
     """A single axle or a sequence of axles, as a non-empty tuple."""
-    axles = (vehicle,) if isinstance(vehicle, (MovingForce, MovingMass)) else tuple(vehicle)
+    if isinstance(vehicle, (MovingForce, MovingMass)):
+        axles = (vehicle,)
+    else:
+        try:
+            axles = tuple(vehicle)
+        except TypeError:
+            raise InputError("vehicle", vehicle, "a MovingForce, a MovingMass or a sequence of them") from None
     if not axles:
         raise InputError("vehicle", vehicle, "at least one axle")
     for k, axle in enumerate(axles):

@@ -465,3 +465,13 @@ def test_constructor_accepts_numpy_scalars():
                 points=(np.float64(1.5),))
     assert type(case.modes) is int and type(case.solver.steps) is int and case.point_labels == ("1.5",)
     assert case.vehicle == (MovingForce(1e4),)
+
+
+def test_constructors_never_raise_anything_but_input_error_on_extreme_numbers():
+    from symbeam.vehicles import as_axles
+    raises_naming(lambda: Beam(10**400, 1.0, 1.0, 1.0), "beam.length", "> 0")  # was OverflowError
+    raises_naming(lambda: MovingForce(10**400), "vehicle.force", "> 0")
+    raises_naming(lambda: as_axles(5), "vehicle", "a MovingForce, a MovingMass")  # was TypeError
+    assert Motion(1e-300).check_exits(1.0) is None  # c^2 underflows: was ZeroDivisionError
+    assert Motion(1e200).exit_time(1.0) == 0.0  # c^2 overflows to inf: was OverflowError
+    raises_naming(lambda: Motion(1e200, -1e300).check_exits(1e300), "motion.acceleration")
