@@ -157,8 +157,8 @@ def _run_design(args, case, steps, points, out: Path) -> list[Path]:
         import matplotlib
         matplotlib.use("Agg", force=False)
         import matplotlib.pyplot as plt
-        fig, axes = plt.subplots(1, len(variables), figsize=(4.5 * len(variables), 3.8), layout="constrained",
-                                 squeeze=False)
+        fig, axes = plt.subplots(1, len(variables), figsize=(max(6.5, 4.5 * len(variables)), 3.8),
+                                 layout="constrained", squeeze=False)
         p = system.parameters(**result.variables)
         for ax, (name, (lo, hi)) in zip(axes[0], variables.items()):
             values = np.linspace(lo, hi, 21)
@@ -169,7 +169,7 @@ def _run_design(args, case, steps, points, out: Path) -> list[Path]:
             ax.set_ylabel("worst peak |deflection| [mm]")
             ax.grid(True, lw=0.3)
             ax.legend(fontsize=8)
-        fig.suptitle(f"{case.name}: design (others at their optimum)")
+        fig.suptitle(f"{case.name}: design (other variables at their optimum)", fontsize=10)
         fig.savefig(out / "design.png", dpi=130)
         plt.close(fig)
         written.append(out / "design.png")
