@@ -39,12 +39,15 @@ import casadi as ca
 from ..errors import InputError
 from ..system import System
 
-__all__ = ["newmark_function", "step_function", "split_step", "SOLVES"]
+__all__ = ["newmark_function", "step_function", "split_step", "SOLVES", "LAYOUTS"]
 
 SOLVES = ("structured", "dense")
+#: how newmark_function lays the traversal out: "split" (fastest in the CasADi VM) or "step"
+#: (the step rolled one per mapaccum call: the smallest graph, for code generation)
+LAYOUTS = ("split", "step")
 
 
-def _check(steps, after_exit_steps, beta, gamma, solve):
+def _check(steps, after_exit_steps, beta, gamma, solve, layout="split"):
     if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
         raise InputError("solver.steps", steps, "an integer >= 1")
     if isinstance(after_exit_steps, bool) or not isinstance(after_exit_steps, int) or after_exit_steps < 0:
@@ -55,6 +58,8 @@ def _check(steps, after_exit_steps, beta, gamma, solve):
         raise InputError("solver.beta", beta, "0 < beta <= 1/2 (1/4 for average acceleration)")
     if solve not in SOLVES:
         raise InputError("solver.solve", solve, "one of " + ", ".join(SOLVES))
+    if layout not in LAYOUTS:
+        raise InputError("layout", layout, "one of " + ", ".join(LAYOUTS))
 
 
 def _acceleration(system: System, t, d, v, h_coefs, p, solve: str):
@@ -247,22 +252,25 @@ def _chunk_function(table: ca.Function, core: ca.Function, width: int, block: in
 
 
 def newmark_function(system: System, steps: int = 500, *, after_exit_steps: int = 0, beta: float = 0.25,
-                     gamma: float = 0.5, solve: str = "structured") -> ca.Function:
+                     gamma: float = 0.5, solve: str = "structured", layout: str = "split") -> ca.Function:
     """The traversal as one Function: p -> (time, q, qd, qdd), each with ``steps + after_exit_steps + 1`` columns.
 
     ``steps`` equal steps cover [0, T] (T: the last axle leaves); ``after_exit_steps``
     more, of the same length, follow in free vibration. Zero initial displacement and
     velocity; the initial acceleration comes from the equations at t = 0.
 
-    The step of :func:`step_function` is split (:func:`split_step`) if it has at most
-    :data:`SPLIT_LIMIT` instructions (else rolled as it is). For each chunk of
-    up to :data:`CHUNK_STEPS` steps, its state-free part (shapes at the axles, axle rows)
-    is evaluated for all the chunk's times at once, row-wise; nested ``mapaccum`` calls
-    then roll the state-dependent part, a block of steps per call. The operations are
-    those of :func:`step_function`, so the result is the same.
+    ``layout="split"`` (default, fastest in the CasADi virtual machine): the step of
+    :func:`step_function` is split (:func:`split_step`) if it has at most
+    :data:`SPLIT_LIMIT` instructions (else rolled as it is). For each chunk of up to
+    :data:`CHUNK_STEPS` steps, its state-free part (shapes at the axles, axle rows) is
+    evaluated for all the chunk's times at once, row-wise; nested ``mapaccum`` calls then
+    roll the state-dependent part, a block of steps per call. ``layout="step"``: the step
+    rolled by ``mapaccum``, one step per call; the smallest graph, so the quickest to
+    code-generate and compile. Both perform the operations of :func:`step_function`: the
+    results are the same to the last bit.
     """
-    _check(steps, after_exit_steps, beta, gamma, solve)
-    key = ("newmark", steps, after_exit_steps, float(beta), float(gamma), solve)
+    _check(steps, after_exit_steps, beta, gamma, solve, layout)
+    key = ("newmark", steps, after_exit_steps, float(beta), float(gamma), solve, layout)
     if key in system._functions:
         return system._functions[key]
     n, n_p = system.n_dof, system.p.shape[0]
@@ -277,7 +285,7 @@ def newmark_function(system: System, steps: int = 500, *, after_exit_steps: int 
     z0 = ca.vertcat(ca.MX.zeros(2 * n), a0)
     times = h * ca.DM(list(range(1, total + 1))).T
     states = None
-    if step.n_instructions() <= SPLIT_LIMIT:
+    if layout == "split" and step.n_instructions() <= SPLIT_LIMIT:
         try:
             states = _split_traversal(step, z0, times, h, p)
         except NotImplementedError:  # an SX operation that _rows cannot evaluate row-wise
