@@ -43,13 +43,15 @@ class Motion:
     def check_exits(self, distance: float) -> None:
         """Raise InputError if a braking vehicle stops before covering ``distance`` (m)."""
         if self.acceleration >= 0:
-            return  # never stops (and c * c may underflow to 0 for a tiny c: no 0 / 0 below)
-        disc = self.speed * self.speed + 2 * self.acceleration * distance
-        if disc <= 0:
-            square = self.speed * self.speed
+            return  # never stops
+        # it stops after c^2 / (-2 a); the factors ordered so that nothing over- or underflows
+        # where the result does not (c * c alone overflows for c > 1.3e154 m/s)
+        stop = self.speed * (self.speed / (-2 * self.acceleration))
+        if not stop > distance:
+            bound = -self.speed * (self.speed / (2 * distance))
             raise InputError("motion.acceleration", self.acceleration,
-                             f"a value > {-square / (2 * distance):.6g} m/s^2 so that the vehicle leaves "
-                             f"the beam", hint=f"it would stop after {square / (-2 * self.acceleration):.6g} m")
+                             f"a value > {bound:.6g} m/s^2 so that the vehicle leaves the beam",
+                             hint=f"it would stop after {stop:.6g} m")
 
     def exit_time(self, distance: float) -> float:
         """Numeric T (s) at which the leading axle has covered ``distance`` (m)."""
