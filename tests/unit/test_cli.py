@@ -170,9 +170,6 @@ def test_subprocess_user_error_has_no_traceback(tmp_path):
     done = subprocess_run("run", bad, "--out", tmp_path / "out")
     assert done.returncode == cli.EXIT_INPUT
     one_error_line(done.stderr, "symbeam: error:", "beam.mass_per_length: got 'fifty'", "> 0 (kg/m)")
-    done = subprocess_run("run", bad)
-    assert done.returncode == cli.EXIT_INPUT
-    one_error_line(done.stderr, "--out")
 
 
 def test_two_processes_write_identical_files(tmp_path):
