@@ -284,19 +284,34 @@ def newmark_function(system: System, steps: int = 500, *, after_exit_steps: int 
     total = steps + after_exit_steps
     z0 = ca.vertcat(ca.MX.zeros(2 * n), a0)
     times = h * ca.DM(list(range(1, total + 1))).T
-    states = None
-    if layout == "split" and step.n_instructions() <= SPLIT_LIMIT:
-        try:
-            states = _split_traversal(step, z0, times, h, p)
-        except NotImplementedError:  # an SX operation that _rows cannot evaluate row-wise
-            states = None
-    if states is None:
-        states = step.mapaccum("newmark_steps", total)(z0, times, h, p)
+    states = _roll_steps(step, z0, times[:, :steps], h, p, layout)
+    if after_exit_steps:
+        # The last axle leaves at T: the equations jump there, and so does q''. The sample at
+        # T keeps the on-beam (left) limit; free vibration restarts from the off-beam (right)
+        # limit a(T+), solved from the equations half a step later (every axle off the beam).
+        # Carrying a(T-) into the first free step would cost an O(h) error in the velocity.
+        z_exit = states[:, -1]
+        d_sym, v_sym, t_sym = ca.SX.sym("d", n), ca.SX.sym("v", n), ca.SX.sym("t")
+        restart = ca.Function("newmark_restart", [d_sym, v_sym, t_sym, p_sym],
+                              [_acceleration(system, t_sym, d_sym, v_sym, (0, 0), p_sym, solve)])
+        a_plus = restart(z_exit[:n], z_exit[n:2 * n], h * (steps + 0.5), p)
+        z_free = ca.vertcat(z_exit[:2 * n], a_plus)
+        states = ca.horzcat(states, _roll_steps(step, z_free, times[:, steps:], h, p, layout))
     zs = ca.horzcat(z0, states)
     f = ca.Function("newmark", [p], [ca.horzcat(0, times), zs[:n, :], zs[n:2 * n, :], zs[2 * n:, :]], ["p"],
                     ["time", "q", "qd", "qdd"])
     system._functions[key] = f
     return f
+
+
+def _roll_steps(step: ca.Function, z0: ca.MX, times: ca.MX, h: ca.MX, p: ca.MX, layout: str) -> ca.MX:
+    """The states after each step at ``times`` (1 x N) from z0, in the chosen layout."""
+    if layout == "split" and step.n_instructions() <= SPLIT_LIMIT:
+        try:
+            return _split_traversal(step, z0, times, h, p)
+        except NotImplementedError:  # an SX operation that _rows cannot evaluate row-wise
+            pass
+    return step.mapaccum("newmark_steps", times.shape[1])(z0, times, h, p)
 
 
 def _split_traversal(step: ca.Function, z0: ca.MX, times: ca.MX, h: ca.MX, p: ca.MX) -> ca.MX:

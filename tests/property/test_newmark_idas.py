@@ -8,14 +8,11 @@ asymptotic regime is only approached; N is chosen so that h omega_max <= 0.25, w
 observed ratio is 1.00-1.05), over the traversal and, when the right end holds the beam
 (phi(L) = 0: nothing jumps at the exit), over free vibration after it.
 
-Free vibration after a wheel leaves a *free* end (fixed-free) is only first order in
-Newmark: at t = T the load (and the wheel's mass) vanish at a point where phi(L) != 0, so
-the acceleration jumps, and the first free step's predictor uses the acceleration from
-before the jump, a(T-), instead of a(T+). ``test_free_vibration_after_a_free_end_exit``
-records this (strict xfail: it fails the day Newmark restarts at T). Measured on the
-paper's cantilever (4 modes, 200 and 400 steps, after_exit = T): observed order 1.09
-(force) and 1.04 (local mass), tip errors 5.3 and 2.5 mm (force), against IDAS; a
-restart with a(T+) from the free equations gives order 2 (checked outside the suite).
+Free vibration after a wheel leaves a *free* end (fixed-free): at t = T the load (and the
+wheel's mass) vanish at a point where phi(L) != 0, so the acceleration jumps; Newmark
+restarts the free vibration from the off-beam acceleration a(T+) (carrying a(T-) made it
+first order: observed 1.09 and 1.04 before the restart).
+``test_free_vibration_after_a_free_end_exit`` checks that the observed order is 2.
 """
 
 from __future__ import annotations
@@ -70,16 +67,15 @@ def test_newmark_agrees_with_idas_within_its_richardson_estimate(beam, kind, rat
     assert estimate < 0.01 * scale  # resolved: the comparison means something
 
 
-@pytest.mark.xfail(strict=True, reason="Newmark does not restart at the exit: the first free step uses a(T-), so "
-                                       "free vibration after a free-end exit is first order (see the module docstring)")
 @pytest.mark.parametrize("kind", ["force", "local"])
 def test_free_vibration_after_a_free_end_exit(kind):
     beam = Beam(7.62, 2.07e11, 4.58e-5, 46.0, "fixed-free")
     system = build_system(beam, vehicle(kind, beam, 7.5), Motion(50.8, after_exit=0.15), modes=4)
-    reference = simulate(system, method="idas", steps=800, rtol=1e-11, atol=1e-16).deflection(7.62)
+    # 400 and 800 steps: at 200 steps the 4th mode has omega h = 0.7, not yet asymptotic
+    reference = simulate(system, method="idas", steps=1600, rtol=1e-11, atol=1e-16).deflection(7.62)
     errors = []
-    for steps in (200, 400):
+    for steps in (400, 800):
         v = simulate(system, steps=steps).deflection(7.62)
-        errors.append(np.abs(v[steps + 1:] - reference[::800 // steps][steps + 1:len(v)]).max())
+        errors.append(np.abs(v[steps + 1:] - reference[::1600 // steps][steps + 1:len(v)]).max())
     order = math.log2(errors[0] / errors[1])
     assert order > 1.8, f"observed order {order:.2f} in free vibration (errors {errors[0]:.3g}, {errors[1]:.3g} m)"

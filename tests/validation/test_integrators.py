@@ -148,9 +148,6 @@ def test_newmark_order_free_vibration_free_fixed():
     assert 1.9 < _free_vibration_order("full mass free-fixed") < 2.1
 
 
-@pytest.mark.xfail(strict=True, reason="Newmark carries the on-beam acceleration a(T-) into the first free step; "
-                   "with the wheel leaving the free end q'' jumps at T, so the free vibration is first order "
-                   "(observed 1.02). Restarting with a(T+) restores order 2 (prototype: 2.0).")
 def test_newmark_order_free_vibration_fixed_free():
     assert 1.9 < _free_vibration_order("full mass fixed-free") < 2.1
 
