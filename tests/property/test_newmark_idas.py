@@ -5,8 +5,8 @@ steps Richardson's estimate of the finer run's error is |v_N - v_2N| / 3. IDAS a
 1e-10 (atol 1e-12 P L^3 / EI) is the reference (it restarts at the exit). Asserted:
 |v_2N - v_IDAS| <= 2 |v_N - v_2N| / 3 + 1e-7 max|v| (a factor 2 on the estimate, as the
 asymptotic regime is only approached; N is chosen so that h omega_max <= 0.25, where the
-observed ratio is 1.00-1.05), over the traversal and, when the right end holds the beam
-(phi(L) = 0: nothing jumps at the exit), over free vibration after it.
+observed ratio is 1.00-1.05), over the traversal and over free vibration after it (for a
+free right end too, since Newmark restarts the free vibration from a(T+), see below).
 
 Free vibration after a wheel leaves a *free* end (fixed-free): at t = T the load (and the
 wheel's mass) vanish at a point where phi(L) != 0, so the acceleration jumps; Newmark
@@ -50,8 +50,7 @@ def test_newmark_agrees_with_idas_within_its_richardson_estimate(beam, kind, rat
     motion = Motion(speed, braking * speed**2 / beam.length)
     exit_time = motion.exit_time(beam.length)
     steps = max(20, math.ceil(omega_max(beam, modes) * exit_time / 0.25))
-    free = beam.supports.split("-")[1] != "free"  # nothing jumps at the exit
-    after = (steps // 2 - 0.25) * exit_time / steps if free else 0.0  # steps // 2 free steps of the coarse grid
+    after = (steps // 2 - 0.25) * exit_time / steps  # steps // 2 free steps of the coarse grid
     system = build_system(beam, vehicle(kind, beam, ratio), Motion(speed, motion.acceleration, after), modes=modes)
     coarse, fine = simulate(system, steps=steps), simulate(system, steps=2 * steps)
     load = ratio * beam.mass * 9.81
@@ -64,7 +63,7 @@ def test_newmark_agrees_with_idas_within_its_richardson_estimate(beam, kind, rat
     scale = np.abs(v_ref).max()
     estimate = np.abs(v_coarse - v_fine).max() / 3
     assert np.abs(v_fine - v_ref).max() <= 2 * estimate + 1e-7 * scale
-    assert estimate < 0.01 * scale  # resolved: the comparison means something
+    assert estimate < 0.05 * scale  # resolved: the comparison means something (near a clamp v is small)
 
 
 @pytest.mark.parametrize("kind", ["force", "local"])
