@@ -304,7 +304,7 @@ def _steps_after(system: System, steps: int, after_exit_steps: int | None) -> in
 def response_function(system: System, steps: int = 500, points=None, *, outputs=CSV_OUTPUTS,
                       after_exit_steps: int | None = None, beta: float = 0.25, gamma: float = 0.5,
                       solve: str = "structured", method: str = "newmark", name: str = "symbeam_response",
-                      traversal: ca.Function | None = None) -> ca.Function:
+                      layout: str = "step", traversal: ca.Function | None = None) -> ca.Function:
     """The traversal with its outputs, as one Function of the parameter vector.
 
     Parameters
@@ -323,8 +323,11 @@ def response_function(system: System, steps: int = 500, points=None, *, outputs=
     after_exit_steps
         Free-vibration steps after the exit (default: those covering ``system.motion.after_exit``
         at the case's speed).
-    beta, gamma, solve
-        Newmark parameters and linear solve, as in :func:`symbeam.integrate.newmark.newmark_function`.
+    beta, gamma, solve, layout
+        Newmark parameters, linear solve and graph layout, as in
+        :func:`symbeam.integrate.newmark.newmark_function`. The default layout here is ``"step"``
+        (one step per ``mapaccum`` call): the same results as ``"split"``, a graph several times
+        smaller, so it generates and compiles much faster and runs faster compiled.
     method
         Must be ``"newmark"``; ``"idas"`` and ``"cvodes"`` raise InputError (no code generation).
     name
@@ -345,7 +348,8 @@ def response_function(system: System, steps: int = 500, points=None, *, outputs=
     samples = steps + n_after + 1
     if traversal is None:
         from .integrate.newmark import newmark_function
-        traversal = newmark_function(system, steps, after_exit_steps=n_after, beta=beta, gamma=gamma, solve=solve)
+        traversal = newmark_function(system, steps, after_exit_steps=n_after, beta=beta, gamma=gamma, solve=solve,
+                                     layout=layout)
     else:
         _check_traversal(system, traversal, samples)
     p = ca.MX.sym("p", system.p.shape[0])
@@ -372,7 +376,8 @@ def response_function(system: System, steps: int = 500, points=None, *, outputs=
 
 def jacobian_function(system: System, steps: int = 500, points=None, *, after_exit_steps: int | None = None,
                       beta: float = 0.25, gamma: float = 0.5, solve: str = "structured", method: str = "newmark",
-                      name: str = "symbeam_jacobian", traversal: ca.Function | None = None) -> ca.Function:
+                      name: str = "symbeam_jacobian", layout: str = "step",
+                      traversal: ca.Function | None = None) -> ca.Function:
     """p -> (deflection, d vec(deflection) / dp): the deflection history at the points and its Jacobian.
 
     ``deflection`` is (points x S) in m; the Jacobian is (points * S x n_p), rows in the
@@ -381,7 +386,7 @@ def jacobian_function(system: System, steps: int = 500, points=None, *, after_ex
     """
     response = response_function(system, steps, points, outputs=("deflection",), after_exit_steps=after_exit_steps,
                                  beta=beta, gamma=gamma, solve=solve, method=method, name=f"{name}_response",
-                                 traversal=traversal)
+                                 layout=layout, traversal=traversal)
     p = ca.MX.sym("p", system.p.shape[0])
     deflection = response(p)
     jac = ca.densify(ca.jacobian(ca.vec(deflection), p))
@@ -391,7 +396,8 @@ def jacobian_function(system: System, steps: int = 500, points=None, *, after_ex
 def sweep_function(system: System, steps: int = 500, points=None, count: int = 100, *,
                    outputs=("deflection_min", "deflection_max"), after_exit_steps: int | None = None,
                    beta: float = 0.25, gamma: float = 0.5, solve: str = "structured", method: str = "newmark",
-                   name: str = "symbeam_sweep", traversal: ca.Function | None = None) -> ca.Function:
+                   name: str = "symbeam_sweep", layout: str = "step",
+                   traversal: ca.Function | None = None) -> ca.Function:
     """``count`` traversals in one call: P (n_p x count) -> each output, side by side.
 
     Column i of P is one parameter vector (e.g. the case's, with ``speed`` varied); output o
@@ -404,7 +410,7 @@ def sweep_function(system: System, steps: int = 500, points=None, count: int = 1
         raise InputError("count", count, "an integer >= 1 (traversals per call)")
     response = response_function(system, steps, points, outputs=outputs, after_exit_steps=after_exit_steps,
                                  beta=beta, gamma=gamma, solve=solve, method=method, name=f"{name}_response",
-                                 traversal=traversal)
+                                 layout=layout, traversal=traversal)
     mapped = response.map(count)
     p = ca.MX.sym("p", system.p.shape[0], count)
     return ca.Function(name, [p], mapped.call([p]), ["p"], list(response.name_out()))
@@ -591,13 +597,13 @@ def write_standalone(system: System, directory: str | os.PathLike, *, steps: int
                      labels: Sequence[str] | None = None, after_exit_steps: int | None = None, beta: float = 0.25,
                      gamma: float = 0.5, solve: str = "structured", method: str = "newmark", jacobian: bool = False,
                      sweep: int = 0, build: bool = True, flags: Sequence[str] = DEFAULT_FLAGS,
-                     compiler: str | None = None, case_name: str = "case",
+                     compiler: str | None = None, case_name: str = "case", layout: str = "step",
                      traversal: ca.Function | None = None) -> dict[str, Path]:
     """Write the C sources, header, build files and README into ``directory``, and build them.
 
     Parameters
     ----------
-    system, steps, points, after_exit_steps, beta, gamma, solve, method, traversal
+    system, steps, points, after_exit_steps, beta, gamma, solve, method, layout, traversal
         As in :func:`response_function`; the program's outputs are :data:`CSV_OUTPUTS`.
     labels
         Point labels for the column names (default: as :func:`symbeam.cases.point_label`).
@@ -627,7 +633,8 @@ def write_standalone(system: System, directory: str | os.PathLike, *, steps: int
     if isinstance(sweep, bool) or not isinstance(sweep, int) or sweep < 0:
         raise InputError("sweep", sweep, "an integer >= 0 (traversals per sweep call; 0: no sweep)")
     n_after = _steps_after(system, steps, after_exit_steps)
-    options = dict(after_exit_steps=n_after, beta=beta, gamma=gamma, solve=solve, method=method, traversal=traversal)
+    options = dict(after_exit_steps=n_after, beta=beta, gamma=gamma, solve=solve, method=method, layout=layout,
+                   traversal=traversal)
     response = response_function(system, steps, points, outputs=CSV_OUTPUTS, **options)
     functions = [response]
     if jacobian:

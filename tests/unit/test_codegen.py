@@ -7,7 +7,7 @@ digits, which round-trip a double exactly. The results may therefore differ only
 rounding in a few places; 1e-12 of each output's largest magnitude is a bound that
 catches any wrong term, index, parameter order or column while allowing that.
 
-Compilation uses -O1 (-O0 for the Jacobian) and tiny models (2 modes or 2 elements, 4-10 steps) to keep the
+Compilation uses -O1 and tiny models (2 modes or 2 elements, 6-10 steps) to keep the
 file fast. Tests that need a C compiler skip, with the reason, when none is found.
 """
 
@@ -158,10 +158,9 @@ def test_program_help_and_repeat(program, tmp_path):
 def test_compiled_jacobian_equals_vm_and_finite_differences(tmp_path):
     system = make_system("fixed-free", VEHICLES["full"])
     system_points = (7.62,)
-    steps = 4
+    steps = STEPS
     vm = codegen.jacobian_function(system, steps, system_points)
-    # -O0: the forward derivatives make ~0.5 MB of C, which -O1 takes ~10 s to compile
-    compiled = codegen.compiled_jacobian(system, steps, system_points, cache_dir=tmp_path, flags=("-O0",))
+    compiled = codegen.compiled_jacobian(system, steps, system_points, cache_dir=tmp_path, flags=FLAGS)
     p = system.defaults
     for name, a, b in zip(vm.name_out(), compiled(p), vm(p)):
         assert_close(a, b, f"compiled {name}")
