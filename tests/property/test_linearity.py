@@ -12,7 +12,10 @@ What holds exactly (in exact arithmetic) for the discretised problem:
   is the single lead run's step with 20 steps, whose free vibration (``after_exit`` = d / c)
   then covers the same j extra steps; the trailing force alone (offset d) is a one-axle
   run over the same T2. The three systems are built separately, so this checks the
-  multi-axle assembly (loads, offsets, on-beam switching), not only linearity.
+  multi-axle assembly (loads, offsets, on-beam switching), not only linearity. Not on a
+  beam with a free right end: there the lead force leaving at T1 makes q'' jump, and
+  Newmark restarts from a(T1+) in the single run (its exit) but not in the pair's run (an
+  intermediate exit), so the two differ at O(h) (tests/property/test_newmark_idas.py).
 
 Tolerances, relative to the largest value: 1e-11 for the scalings (round-off of a linear
 recursion over <= 100 steps: observed ~1e-15); 1e-10 for superposition (the two grids'
@@ -27,6 +30,7 @@ from hypothesis import strategies as st
 from property_helpers import SOME, beams, log_uniform, relative_error, speed_of
 
 from symbeam import Motion, MovingForce, MovingMass, build_system, simulate
+from symbeam.beam import SUPPORTS
 
 
 def fields(response, xs):
@@ -64,7 +68,8 @@ def test_moving_mass_response_is_linear_in_gravity(beam, alpha, ratio, inertia, 
     assert relative_error(2 * one.q, heavier.q) > 1e-6
 
 
-@given(beam=beams(damping=True), alpha=st.floats(0.05, 1.5), lead=log_uniform(1e2, 1e6),
+@given(beam=beams(supports=[s for s in SUPPORTS if not s.endswith("-free")], damping=True),
+       alpha=st.floats(0.05, 1.5), lead=log_uniform(1e2, 1e6),
        trail=log_uniform(1e2, 1e6), j=st.integers(1, 20), modes=st.integers(1, 8), xi=st.floats(0.0, 1.0))
 @SOME
 def test_two_moving_forces_superpose(beam, alpha, lead, trail, j, modes, xi):

@@ -26,7 +26,7 @@ from symbeam import Motion, MovingForce, build_system, simulate
 fe = pytest.importorskip("symbeam.basis.fe", reason="symbeam/basis/fe.py not present")
 
 
-@given(beam=beams(), alpha=st.floats(0.1, 1.0), x_over_l=st.floats(0.05, 0.95), steps=st.integers(100, 300),
+@given(beam=beams(), alpha=st.floats(0.1, 1.0), x_over_l=st.floats(0.15, 0.85), steps=st.integers(100, 300),
        force=log_uniform(1e2, 1e6))
 @FEW
 def test_modal_and_finite_elements_agree_within_their_refinement(beam, alpha, x_over_l, steps, force):

@@ -78,3 +78,24 @@ def test_free_vibration_after_a_free_end_exit(kind):
         errors.append(np.abs(v[steps + 1:] - reference[::1600 // steps][steps + 1:len(v)]).max())
     order = math.log2(errors[0] / errors[1])
     assert order > 1.8, f"observed order {order:.2f} in free vibration (errors {errors[0]:.3g}, {errors[1]:.3g} m)"
+
+
+@pytest.mark.xfail(strict=True, reason="Newmark restarts only at the final exit T: an axle leaving a free end "
+                                       "before T (a two-axle vehicle on a cantilever) leaves the rest first order")
+def test_free_vibration_after_an_intermediate_free_end_exit():
+    """Two forces 3.81 m apart on the cantilever: the lead leaves the free end at 2/3 of the traversal.
+
+    Measured: order 1.10 and 1.06 after that exit (errors 5.3 and 2.5 mm at 300 and 600
+    steps, against 2.6e-5 and 8.6e-6 m before it), against IDAS, which restarts there.
+    """
+    beam = Beam(7.62, 2.07e11, 4.58e-5, 46.0, "fixed-free")
+    system = build_system(beam, [MovingForce(25790.0), MovingForce(25790.0, offset=3.81)], Motion(50.8), modes=4)
+    reference = simulate(system, method="idas", steps=1200, rtol=1e-11, atol=1e-16).deflection(7.62)
+    errors = []
+    for steps in (300, 600):
+        v = simulate(system, steps=steps).deflection(7.62)
+        after = 2 * steps // 3 + 1  # the samples after the lead's exit
+        errors.append(np.abs(v[after:] - reference[::1200 // steps][after:]).max())
+    order = math.log2(errors[0] / errors[1])
+    assert order > 1.8, f"observed order {order:.2f} after the lead axle's exit"
+
