@@ -532,7 +532,7 @@ def _case_header(system: System, response: ca.Function, columns, *, case_name: s
 def _readme(*, case_name: str, system: System, steps: int, after_exit_steps: int, commands: list[str],
             functions: Sequence[ca.Function], columns) -> str:
     b = _BASENAME
-    fn_lines = "\n".join(f"- `{f.name()}`: " + ", ".join(f"{f.name_in(i)} ({f.size1_in(i)} x {f.size2_in(i)})"
+    fn_lines = "\n".join(f"  - `{f.name()}`: " + ", ".join(f"{f.name_in(i)} ({f.size1_in(i)} x {f.size2_in(i)})"
                                                           for i in range(f.n_in())) + " -> " +
                          ", ".join(f"{f.name_out(i)} ({f.size1_out(i)} x {f.size2_out(i)})" for i in range(f.n_out()))
                          for f in functions)
@@ -549,7 +549,8 @@ Written by `symbeam codegen` (symbeam.codegen, CasADi {ca.__version__}): the New
 - `{b}.c`, `{b}.h`: CasADi's generated code and header. Functions:
 {fn_lines}
 - `{b}_main.c`, `{b}_case.h`: the command-line program (symbeam's generic main and this case's names and defaults)
-- `lib{b}.so`: the shared library, `{b}`: the program (absent if no C compiler was found)
+- `{b}.o`, `lib{b}.so`: the compiled code and the shared library, `{b}`: the program (absent if no C
+  compiler was found)
 - `params.txt`: the case's parameter values, a template for `--params`
 - `Makefile`: `make` rebuilds both
 
@@ -575,8 +576,9 @@ Written by `symbeam codegen` (symbeam.codegen, CasADi {ca.__version__}): the New
 Columns (as in symbeam's `response.csv`): {cols}. Values are printed with 17 significant digits.
 Exit status: 0 success, 2 bad input (unknown name, bad number, out of range), 3 non-finite response.
 
-The output points and the number of samples are fixed at generation; when the speed changes, the
-time step is T / {steps} with T the new traversal time.
+The output points and the number of samples are fixed at generation; when a parameter changes the
+traversal time T (speed, acceleration, length), the time step becomes T / {steps}, and the
+{after_exit_steps} free-vibration steps after the exit keep that length.
 
 ## Parameters
 
@@ -691,6 +693,9 @@ def codegen_case(case, directory: str | os.PathLike, *, steps: int | None = None
     _check_method(s.method)
     if steps is not None and (isinstance(steps, bool) or not isinstance(steps, int) or steps < 1):
         raise InputError("--steps", steps, "an integer >= 1")
+    if isinstance(sweep, bool) or not isinstance(sweep, int) or sweep < 0:
+        raise InputError("--sweep", sweep, "an integer >= 0 (traversals per sweep call; 0: no sweep)")
+    _check_flags(flags)
     return write_standalone(case.build_system(), directory, steps=steps or s.steps, points=case.points,
                             labels=case.point_labels, beta=s.beta, gamma=s.gamma, method=s.method,
                             jacobian=jacobian, sweep=sweep, build=build, flags=flags, case_name=case.name)
