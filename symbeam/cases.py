@@ -20,6 +20,19 @@ Schema (SI units; optional fields show their default)::
     force = 25790.0                # N, > 0 (moving_force only; give force or mass, not both)
     inertia = "full"               # full | local (moving_mass only)
 
+    [vehicle]                      # a train: a named one ...
+    type = "train"
+    name = "HSLM-A1"               # HSLM-A1 .. HSLM-A10 (EN 1991-2, Annex E; see symbeam.trains)
+    as = "forces"                  # forces (P per axle, the standard's model) | masses (Mw = P / g per axle)
+    inertia = "full"               # full | local (as = "masses" only)
+
+    [vehicle]                      # ... or a table of axles, one [[vehicle.axles]] per axle
+    type = "train"
+    [[vehicle.axles]]
+    offset = 0.0                   # m behind the leading axle, >= 0 (the smallest must be 0)
+    force = 170e3                  # N, > 0: a moving force; or mass = ... (kg, > 0): a moving mass
+    # inertia = "full"             # full | local (with mass only)
+
     [motion]
     speed = 50.8                   # entry speed, m/s, > 0
     acceleration = 0.0             # m/s^2 (negative brakes; the vehicle must leave the beam)
@@ -83,14 +96,16 @@ _MISSING = InputError.MISSING  # type: ignore[attr-defined]
 SCHEMA: dict[str | None, tuple[str, ...]] = {
     None: ("name", "description", "gravity", "beam", "vehicle", "motion", "model", "solver", "output"),
     "beam": ("length", "youngs_modulus", "second_moment", "mass_per_length", "supports", "damping_ratio"),
-    "vehicle": ("type", "mass", "force", "inertia"),
+    "vehicle": ("type", "mass", "force", "inertia", "name", "as", "axles"),
     "motion": ("speed", "acceleration", "after_exit"),
     "model": ("basis", "modes"),
     "solver": ("method", "steps", "beta", "gamma", "rtol", "atol"),
     "output": ("points",),
 }
 SECTIONS = ("beam", "vehicle", "motion", "model", "solver", "output")
-VEHICLE_TYPES = ("moving_mass", "moving_force")
+VEHICLE_TYPES = ("moving_mass", "moving_force", "train")
+#: keys of [vehicle] that only a train has
+_TRAIN_KEYS = ("name", "as", "axles")
 BASES = ("modal",)
 
 #: largest (samples x modes) of one run: each of q, q', q'' then takes at most 160 MB
@@ -552,7 +567,12 @@ def parse_case(data: dict, source: str | None = None) -> Case:
 
     v = data["vehicle"]
     kind = _choice(v, "vehicle", "type", VEHICLE_TYPES)
-    if kind == "moving_mass":
+    for key in _TRAIN_KEYS:
+        if kind != "train" and key in v:
+            raise InputError(f"vehicle.{key}", _shown(v[key]), f"no {key} for a {kind}", hint="or type = \"train\"")
+    if kind == "train":
+        axles = _train_axles(v, gravity)
+    elif kind == "moving_mass":
         if "force" in v:
             raise InputError("vehicle.force", _shown(v["force"]), "no force for a moving_mass (give its mass, kg)",
                              hint="or type = \"moving_force\"")
@@ -573,6 +593,8 @@ def parse_case(data: dict, source: str | None = None) -> Case:
             if not math.isfinite(force):
                 raise InputError("vehicle.mass", mass, "a value with mass * gravity finite (N)")
         axle = MovingForce(force)
+    if kind != "train":
+        axles = (axle,)
 
     m = data["motion"]
     motion = Motion(speed=_number(m, "motion", "speed", unit="m/s", positive=True),
@@ -595,6 +617,37 @@ def parse_case(data: dict, source: str | None = None) -> Case:
                          hint=f"write a list: points = [{raw}]" if _is_real(raw) else None)
     for k, x in enumerate(raw):
         _check_point(k, x, beam.length)
-    return Case(beam=beam, vehicle=(axle,), motion=motion, modes=modes, basis=basis, solver=solver,
+    return Case(beam=beam, vehicle=axles, motion=motion, modes=modes, basis=basis, solver=solver,
                 points=tuple(float(x) for x in raw), point_labels=tuple(point_label(x) for x in raw),
                 gravity=gravity, name=name, description=description, source=source)
+
+
+def _train_axles(v: dict, gravity: float) -> tuple:
+    """The axles of ``[vehicle] type = "train"``: a named train (``name``, ``as``, ``inertia``) or ``axles``."""
+    from .trains import AXLE_MODELS, TRAIN_NAMES, axles_from_table, hslm
+    for key in ("mass", "force"):
+        if key in v:
+            raise InputError(f"vehicle.{key}", _shown(v[key]), f"no {key} for a train (give name, or axles with "
+                             "offset and force or mass)")
+    if ("name" in v) == ("axles" in v):
+        raise InputError("vehicle.name", _shown(v.get("name", _MISSING)),
+                         "exactly one of vehicle.name (" + ", ".join(TRAIN_NAMES) + ") or a [[vehicle.axles]] table")
+    if "axles" in v:
+        for key, why in (("as", "each axle is a force or a mass"), ("inertia", "give it per axle, with its mass")):
+            if key in v:
+                raise InputError(f"vehicle.{key}", _shown(v[key]), f"no {key} with a table of axles ({why})",
+                                 hint="or name = \"HSLM-A1\" .. \"HSLM-A10\"")
+        return axles_from_table(v["axles"], field="vehicle.axles", gravity=gravity)
+    name = v["name"]
+    if isinstance(name, str) and name not in TRAIN_NAMES:
+        close = [n for n in TRAIN_NAMES if n in (name.upper(), "HSLM-" + name.upper())]
+        if close:
+            raise InputError("vehicle.name", name, "one of " + ", ".join(TRAIN_NAMES),
+                             hint=f"did you mean {close[0]!r}?")
+    name = _check_choice("vehicle.name", name, TRAIN_NAMES)
+    model = _choice(v, "vehicle", "as", AXLE_MODELS, "forces")
+    if model == "forces" and "inertia" in v:
+        raise InputError("vehicle.inertia", _shown(v["inertia"]), "no inertia for a train of forces",
+                         hint="or as = \"masses\"")
+    inertia = _choice(v, "vehicle", "inertia", INERTIA, "full")
+    return hslm(name, model, inertia=inertia, gravity=gravity)
