@@ -1,4 +1,4 @@
-"""Command line: ``symbeam run | reproduce``.
+"""Command line: ``symbeam run | sweep | reproduce | codegen | optimise``.
 
 User errors (a bad case file, a bad argument, an output folder that cannot be written)
 print one line, ``symbeam: error: ...``, on stderr and exit with status 2, without a
@@ -94,7 +94,7 @@ class _Parser(argparse.ArgumentParser):
 
 def _parser() -> argparse.ArgumentParser:
     p = _Parser(prog="symbeam", description="Beams crossed by moving wheels, derived in CasADi.")
-    sub = p.add_subparsers(dest="command", required=True, metavar="{run,reproduce,codegen,optimise}")
+    sub = p.add_subparsers(dest="command", required=True, metavar="{run,sweep,reproduce,codegen,optimise}")
     r = sub.add_parser("run", help="run one TOML case file",
                        description="Run one case file; writes response.csv, summary.json and PNG plots into --out. "
                                    "Exit status: 0 done, 2 bad input, 3 solver failure.")
@@ -103,6 +103,18 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--method", help="override [solver] method: newmark, idas or cvodes")
     r.add_argument("--steps", type=int, help="override [solver] steps (an integer >= 1)")
     r.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    sw = sub.add_parser("sweep", help="run one case file at many speeds (peaks, DAF, acceleration)",
+                        description="Run a case file at N speeds from START to STOP (one Newmark Function mapped over "
+                                    "the speeds); writes sweep.csv (per speed: peak deflection, DAF and peak "
+                                    "acceleration at each output point, min contact force) and sweep.png into --out. "
+                                    "Exit status: 0 done, 2 bad input, 3 solver failure.")
+    sw.add_argument("case", help="path to a TOML case file (its [motion] speed is replaced by each sweep speed)")
+    sw.add_argument("--speeds", required=True, metavar="START:STOP:N",
+                    help="N speeds (m/s) from START to STOP inclusive, e.g. 20:120:201")
+    sw.add_argument("--out", required=True, help="output folder (created if missing)")
+    sw.add_argument("--steps", type=int, help="override [solver] steps (an integer >= 1), the same at every speed")
+    sw.add_argument("--chunk", type=int, default=64, help="speeds per mapped call (memory, progress; default 64)")
+    sw.add_argument("--no-plots", action="store_true", help="skip sweep.png")
     rp = sub.add_parser("reproduce", help="reproduce a published study",
                         description="Reproduce a published study's figures and tables into --out.")
     rp.add_argument("study", help="study name: bowe2008")
@@ -137,6 +149,11 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "run":
             result = run_case(args.case, args.out, method=args.method, steps=args.steps, plots=not args.no_plots)
             print(f"wrote {args.out}/response.csv and summary.json ({result['samples']} samples)")
+        elif args.command == "sweep":
+            from .sweep import progress_bar, run_sweep
+            result = run_sweep(args.case, args.out, args.speeds, steps=args.steps, chunk=args.chunk,
+                               plots=not args.no_plots, progress=progress_bar() if sys.stderr.isatty() else None)
+            print(f"wrote {args.out}/sweep.csv ({result.speeds.size} speeds, {result.seconds:.2f} s)")
         elif args.command == "codegen":
             import shlex
 

@@ -1,0 +1,483 @@
+"""Speed sweeps: peaks, DAF, deck acceleration and contact force at many speeds, from one built Function.
+
+For speeds c_1 .. c_S the parameter columns p_i are the system's parameters with
+``speed`` = c_i. One CasADi Function integrates a traversal with Newmark
+(:func:`symbeam.integrate.newmark.newmark_function`, ``steps`` equal steps over [0, T(p)]
+and ``after_exit_steps`` more of the same length) and reduces the histories in the graph:
+
+    v_jk = phi(x_j)^T q_k                     deflection at x_j, sample k (m)
+    a_jk = phi(x_j)^T q''_k                   deck acceleration at x_j (m/s^2)
+    F_min = min over k and over the axles with inertia, while on the beam, of F_ik (N)
+
+returning min_k v_jk, max_k v_jk, max_k |a_jk| and F_min. It is mapped over the columns
+(``Function.map``, serial: the work memory of one traversal) and called chunk by chunk,
+so the memory stays bounded and a progress line can be given per chunk; nothing is
+rebuilt between speeds. Per speed and point:
+
+- peak deflection: the extreme of largest magnitude, signed (m, upward positive);
+- DAF = max_k |v_jk| / |v_st(x_j)|, with v_st(x_j) the extreme static deflection at x_j
+  as the same weights (P, or Mw g) cross quasi-statically: K q = f solved in the same
+  basis at each lead-axle position, scanned and polished
+  (:func:`symbeam.optimise.model.static_reference`), so that DAF -> 1 as c -> 0;
+- peak acceleration: max_k |a_jk| (m/s^2);
+- min contact force (N), for vehicles with axles with inertia.
+
+Limits: every peak is taken over the Newmark samples (t_k = k h, h = T / steps): a
+number of steps fixed over the sweep means a time step h = (L + d) / (c steps) that
+grows as the speed falls, so ``steps`` must resolve the highest frequency of interest at
+the slowest speed (the peak deck acceleration in particular); Newmark's period
+elongation, (omega h)^2 / 12 relative for average acceleration, lowers a computed
+resonance speed by as much (0.2 % with 40 steps per period of the mode). The DAF of a
+point where the static deflection is zero (a support) is not a number (NaN). Vehicles other than
+moving forces and masses have no static reference yet: their DAF is NaN.
+"""
+
+from __future__ import annotations
+
+import csv
+import logging
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from .errors import InputError, SolverError
+from .integrate import after_exit_steps as _after_exit_steps
+from .integrate.newmark import newmark_function
+from .motion import Motion
+from .system import System
+from .validation import check_integer, is_real
+
+__all__ = ["SweepResult", "sweep", "sweep_function", "parse_speeds", "plot_sweep", "run_sweep", "CHUNK"]
+
+log = logging.getLogger("symbeam")
+
+#: parameter columns per call of the mapped Function (the progress is reported per chunk)
+CHUNK = 64
+
+
+def _check_points(system: System, points) -> tuple[float, ...]:
+    length = system.beam.length
+    if points is None:
+        return (0.5 * length,)
+    if is_real(points):
+        points = (points,)
+    try:
+        values = tuple(points)
+    except TypeError:
+        raise InputError("points", points, "a position x (m) or a sequence of them, 0 <= x <= L") from None
+    if not values:
+        raise InputError("points", points, "at least one position x (m), 0 <= x <= L")
+    for k, x in enumerate(values):
+        if not is_real(x) or not math.isfinite(x) or not 0 <= x <= length:
+            raise InputError(f"points[{k}]", x, f"a position on the beam, 0 <= x <= {length:g} m")
+    return tuple(float(x) for x in values)
+
+
+def _solve_option(system: System) -> str:
+    """The Newmark solve: "dense" when it is the cheaper (or the only correct) one.
+
+    The structured solve (Woodbury) costs a k x k capacitance system for k axles with
+    inertia; once k exceeds the number of coordinates n, the dense n x n solve is cheaper
+    (HSLM-A1 as 50 moving masses on 6 modes: 0.36 s against 1.8 s per passage). Systems
+    whose structural matrices are not the basis's own (an attached damper) need it.
+    """
+    if getattr(system.basis, "requires_dense_solve", False):
+        return "dense"
+    inertial = sum(bool(getattr(a, "has_inertia", False)) for a in system.axles)
+    return "dense" if inertial > system.n_dof else "structured"
+
+
+def sweep_function(system: System, points=None, *, steps: int = 500, after_exit_steps: int = 0,
+                   beta: float = 0.25, gamma: float = 0.5, solve: str | None = None) -> ca.Function:
+    """p -> (deflection_min, deflection_max, acceleration_peak, contact_force_min) for one traversal.
+
+    ``deflection_min`` and ``deflection_max`` (m) and ``acceleration_peak`` (max |a|,
+    m/s^2) have one row per point; ``contact_force_min`` (N) is the smallest contact
+    force of the axles with inertia while on the beam (+inf if there are none). Built
+    once per (points, steps, ...) and cached on the system; ``solve`` defaults to the
+    cheaper of the structured and dense Newmark solves.
+    """
+    points = _check_points(system, points)
+    steps = check_integer("steps", steps, 1)
+    after_exit_steps = check_integer("after_exit_steps", after_exit_steps, 0)
+    solve = _solve_option(system) if solve is None else solve
+    key = ("sweep", points, steps, after_exit_steps, float(beta), float(gamma), solve)
+    if key in system._functions:
+        return system._functions[key]
+    traversal = newmark_function(system, steps, after_exit_steps=after_exit_steps, beta=beta, gamma=gamma,
+                                 solve=solve)
+    samples = steps + after_exit_steps + 1
+    q_sym = ca.SX.sym("q", system.n_dof)
+    rows = [ca.jacobian(system.field(x, q_sym, system.p)[0], q_sym) for x in points]
+    shapes = ca.Function("point_shapes", [system.p], [ca.densify(ca.vertcat(*rows))], ["p"], ["shapes"])
+    p = ca.MX.sym("p", system.p.shape[0])
+    time_, q, qd, qdd = traversal(p)
+    phi = shapes(p)
+    v, a = phi @ q, phi @ qdd
+    v_min = ca.vertcat(*[ca.mmin(v[j, :]) for j in range(len(points))])
+    v_max = ca.vertcat(*[ca.mmax(v[j, :]) for j in range(len(points))])
+    a_peak = ca.vertcat(*[ca.mmax(ca.fabs(a[j, :])) for j in range(len(points))])
+    inertial = [k for k, axle in enumerate(system.axles) if getattr(axle, "has_inertia", False)]
+    if inertial:
+        _, on, _, force = system.axle_outputs.map(samples)(time_, q, qd, qdd, p)
+        rows_f = ca.vertcat(*[force[k, :] for k in inertial])
+        rows_on = ca.vertcat(*[on[k, :] for k in inertial])
+        # off the beam a wheel rolls on rigid ground: those samples do not count
+        f_min = ca.mmin(ca.if_else(rows_on > 0.5, rows_f, ca.inf))
+    else:
+        f_min = ca.MX(ca.inf)
+    f = ca.Function("sweep_peaks", [p], [v_min, v_max, a_peak, f_min], ["p"],
+                    ["deflection_min", "deflection_max", "acceleration_peak", "contact_force_min"])
+    system._functions[key] = f
+    return f
+
+
+@dataclass
+class SweepResult:
+    """Peaks of a speed sweep, one row per speed.
+
+    Attributes
+    ----------
+    speeds
+        Entry speeds c (m/s), shape (S,).
+    points, labels
+        Output positions x_j (m) and their labels in the column names.
+    deflection_min, deflection_max
+        Extreme sampled deflections at each point (m), shape (S, P).
+    peak_acceleration
+        max |phi(x_j)^T q''| over the samples (m/s^2), shape (S, P).
+    static_deflection
+        Extreme static deflection v_st(x_j) of the same weights (m), shape (P,); NaN
+        where there is none (a support, or a vehicle without a static reference).
+    min_contact_force
+        Smallest contact force of the axles with inertia while on the beam (N), shape
+        (S,); None if no axle has inertia.
+    steps, after_exit_steps
+        Newmark steps over the traversal and after it (the same for every speed).
+    seconds
+        Wall-clock time of the evaluation (s), excluding the build.
+    """
+
+    speeds: np.ndarray
+    points: tuple[float, ...]
+    labels: tuple[str, ...]
+    deflection_min: np.ndarray
+    deflection_max: np.ndarray
+    peak_acceleration: np.ndarray
+    static_deflection: np.ndarray
+    min_contact_force: np.ndarray | None
+    steps: int
+    after_exit_steps: int
+    seconds: float = 0.0
+    name: str = "sweep"
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def peak_deflection(self) -> np.ndarray:
+        """The extreme of largest magnitude at each point, signed (m), shape (S, P)."""
+        lower = np.abs(self.deflection_min) >= np.abs(self.deflection_max)
+        return np.where(lower, self.deflection_min, self.deflection_max)
+
+    @property
+    def daf(self) -> np.ndarray:
+        """max |v| / |v_st| at each point (-), shape (S, P); NaN without a static reference."""
+        return np.abs(self.peak_deflection) / np.abs(self.static_deflection)[None, :]
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """The columns of ``sweep.csv``, named as in ``response.csv``, in order."""
+        cols = {"speed [m/s]": self.speeds}
+        peak, daf = self.peak_deflection, self.daf
+        for j, label in enumerate(self.labels):
+            cols[f"peak deflection x={label} [m]"] = peak[:, j]
+            cols[f"DAF x={label} [-]"] = daf[:, j]
+            cols[f"peak acceleration x={label} [m/s2]"] = self.peak_acceleration[:, j]
+        if self.min_contact_force is not None:
+            cols["min contact force [N]"] = self.min_contact_force
+        return cols
+
+    def write_csv(self, path: str | Path) -> Path:
+        """Write ``sweep.csv`` (full double precision; NaN written as ``nan``)."""
+        cols = self.columns()
+        path = Path(path)
+        with path.open("w", newline="") as fh:
+            writer = csv.writer(fh)
+            writer.writerow(cols.keys())
+            for row in np.column_stack(list(cols.values())):
+                writer.writerow(repr(float(v)) for v in row)
+        return path
+
+    def worst(self) -> dict:
+        """Per point: the speed (m/s) and value of the largest |peak deflection|, DAF and acceleration."""
+        out = {}
+        peak, daf = np.abs(self.peak_deflection), self.daf
+        for j, label in enumerate(self.labels):
+            i_v, i_a = int(np.argmax(peak[:, j])), int(np.argmax(self.peak_acceleration[:, j]))
+            entry = {"peak_deflection_m": float(self.peak_deflection[i_v, j]),
+                     "speed_deflection": float(self.speeds[i_v]),
+                     "peak_acceleration_m_s2": float(self.peak_acceleration[i_a, j]),
+                     "speed_acceleration": float(self.speeds[i_a])}
+            if np.all(np.isfinite(daf[:, j])):
+                i_d = int(np.argmax(daf[:, j]))
+                entry.update(daf=float(daf[i_d, j]), speed_daf=float(self.speeds[i_d]))
+            out[label] = entry
+        if self.min_contact_force is not None:
+            i = int(np.argmin(self.min_contact_force))
+            out["contact"] = {"min_contact_force_N": float(self.min_contact_force[i]), "speed": float(self.speeds[i])}
+        return out
+
+
+def _check_speeds(system: System, speeds) -> np.ndarray:
+    if is_real(speeds):
+        speeds = [speeds]
+    try:
+        values = list(speeds)
+    except TypeError:
+        raise InputError("speeds", speeds, "a sequence of speeds > 0 (m/s)") from None
+    if not values:
+        raise InputError("speeds", values, "at least one speed > 0 (m/s)")
+    for k, c in enumerate(values):
+        if not is_real(c) or not math.isfinite(c) or not c > 0:
+            raise InputError(f"speeds[{k}]", c, "a finite number > 0 (m/s)")
+    out = np.asarray(values, dtype=float)
+    # a braking vehicle must leave the beam at every speed: the slowest is the binding one
+    Motion(float(out.min()), system.motion.acceleration).check_exits(system.travel)
+    return out
+
+
+def _on_support(system: System, x: float) -> bool:
+    """x is at an end that the supports hold (pinned or fixed): no deflection there, static or dynamic."""
+    left, right = system.beam.supports.split("-")
+    length = system.beam.length
+    tol = 1e-12 * length
+    return (x <= tol and left != "free") or (x >= length - tol and right != "free")
+
+
+def _static(system: System, points, p) -> np.ndarray:
+    from .optimise.model import static_reference
+    out = np.full(len(points), np.nan)
+    for j, x in enumerate(points):
+        if _on_support(system, x):
+            # the basis gives rounding noise there (~1e-17 m), and noise / noise is no DAF
+            log.info("sweep: no DAF at x = %g m: a support, where the static deflection is zero", x)
+            continue
+        try:
+            out[j] = static_reference(system, [x], p).deflection[0]
+        except InputError as exc:
+            if exc.field.startswith("vehicle"):
+                log.warning("sweep: no static reference for this vehicle (%s): DAF not computed", exc)
+                return out
+            log.warning("sweep: no DAF at x = %g m: the static deflection there is zero", x)
+    return out
+
+
+def sweep(system: System, speeds, points=None, *, steps: int = 500, after_exit_steps: int | None = None,
+          beta: float = 0.25, gamma: float = 0.5, solve: str | None = None, chunk: int = CHUNK,
+          params=None, labels: Sequence[str] | None = None,
+          progress: Callable[[int, int, float], None] | None = None) -> SweepResult:
+    """Run ``system`` at each of ``speeds`` (m/s) and collect peaks, DAF, acceleration and contact force.
+
+    Parameters
+    ----------
+    system
+        A built system (:func:`symbeam.system.build_system`).
+    speeds
+        Entry speeds (m/s), each > 0.
+    points
+        Output positions x (m), default mid-span.
+    steps
+        Newmark steps over each traversal (the same at every speed; see the module's limits).
+    after_exit_steps
+        Steps of free vibration after the exit; default: enough to cover the case's
+        ``motion.after_exit`` seconds at the fastest speed (so at least that at every speed).
+    beta, gamma
+        Newmark parameters.
+    solve
+        ``"structured"`` or ``"dense"``; default: the cheaper for this system.
+    chunk
+        Speeds per call of the mapped Function (memory and progress granularity).
+    params
+        Parameter vector for everything but the speed (default: the system's).
+    labels
+        Point labels for the column names (default: x as written by :func:`symbeam.cases.point_label`).
+    progress
+        Called after each chunk with (speeds done, speeds in all, seconds so far); by
+        default an INFO line on the ``symbeam`` logger when there is more than one chunk.
+    """
+    from .cases import point_label
+    if not isinstance(system, System):
+        raise InputError("system", system, "a symbeam System (symbeam.build_system)")
+    points = _check_points(system, points)
+    speeds = _check_speeds(system, speeds)
+    chunk = check_integer("chunk", chunk, 1)
+    labels = tuple(labels) if labels is not None else tuple(point_label(x) for x in points)
+    if len(labels) != len(points):
+        raise InputError("labels", labels, f"{len(points)} labels, one per point")
+    p0 = system.defaults if params is None else np.asarray(params, dtype=float).ravel()
+    if p0.shape != system.defaults.shape:
+        raise InputError("params", f"{p0.size} values", f"{system.defaults.size} values (system.parameter_names)")
+    speed_row = system.parameter_names.index("speed")
+    if after_exit_steps is None:
+        fastest = p0.copy()
+        fastest[speed_row] = speeds.max()
+        after_exit_steps = _after_exit_steps(system, steps, fastest)
+    f = sweep_function(system, points, steps=steps, after_exit_steps=after_exit_steps, beta=beta, gamma=gamma,
+                       solve=solve)
+    width = min(chunk, speeds.size)
+    mapped = f.map(width)
+    columns = np.repeat(p0[:, None], speeds.size, axis=1)
+    columns[speed_row] = speeds
+    outputs = [[] for _ in range(4)]
+    report = progress or (_log_progress if speeds.size > width else None)
+    start = time.perf_counter()
+    for first in range(0, speeds.size, width):
+        block = columns[:, first:first + width]
+        used = block.shape[1]
+        if used < width:  # pad the last chunk with its last column (results dropped)
+            block = np.concatenate([block, np.repeat(block[:, -1:], width - used, axis=1)], axis=1)
+        for store, value in zip(outputs, mapped(block)):
+            store.append(np.asarray(value)[:, :used])
+        if report:
+            report(first + used, speeds.size, time.perf_counter() - start)
+    seconds = time.perf_counter() - start
+    v_min, v_max, a_peak, f_min = (np.concatenate(o, axis=1) for o in outputs)
+    for name, values in (("deflection", v_min), ("deflection", v_max), ("deck acceleration", a_peak)):
+        bad = ~np.isfinite(values).all(axis=0)
+        if bad.any():
+            raise SolverError("newmark", f"non-finite {name} at speed {speeds[int(np.argmax(bad))]:.6g} m/s")
+    inertial = any(getattr(a, "has_inertia", False) for a in system.axles)
+    contact = None
+    if inertial:
+        contact = f_min.ravel()
+        bad = ~np.isfinite(contact)
+        if bad.any():
+            raise SolverError("newmark", f"non-finite contact force at speed {speeds[int(np.argmax(bad))]:.6g} m/s")
+    return SweepResult(speeds=speeds, points=points, labels=labels, deflection_min=v_min.T, deflection_max=v_max.T,
+                       peak_acceleration=a_peak.T, static_deflection=_static(system, points, p0),
+                       min_contact_force=contact, steps=steps, after_exit_steps=after_exit_steps, seconds=seconds)
+
+
+def _log_progress(done: int, total: int, seconds: float) -> None:
+    log.info("sweep: %d/%d speeds (%.1f s)", done, total, seconds)
+
+
+def progress_bar(stream=None, width: int = 30) -> Callable[[int, int, float], None]:
+    """A progress callback that redraws ``[####    ] 40% 800/2000 speeds 3.1 s`` on ``stream`` (stderr)."""
+    import sys
+    stream = stream or sys.stderr
+
+    def draw(done: int, total: int, seconds: float) -> None:
+        filled = int(round(width * done / total))
+        end = "\n" if done >= total else ""
+        stream.write(f"\r[{'#' * filled}{' ' * (width - filled)}] {100 * done / total:3.0f}% {done}/{total} speeds "
+                     f"{seconds:.1f} s{end}")
+        stream.flush()
+    return draw
+
+
+def parse_speeds(text: str) -> np.ndarray:
+    """``START:STOP:N`` -> N speeds (m/s) from START to STOP inclusive (``numpy.linspace``)."""
+    allowed = "START:STOP:N with 0 < START <= STOP (m/s) and an integer N >= 1 (N = 1 needs START = STOP)"
+    if not isinstance(text, str):
+        raise InputError("--speeds", text, allowed)
+    parts = text.split(":")
+    if len(parts) != 3:
+        raise InputError("--speeds", text, allowed)
+    try:
+        start, stop = float(parts[0]), float(parts[1])
+        count = int(parts[2])
+    except ValueError:
+        raise InputError("--speeds", text, allowed) from None
+    if not (math.isfinite(start) and math.isfinite(stop) and 0 < start <= stop) or count < 1 \
+            or (count == 1 and start != stop):
+        raise InputError("--speeds", text, allowed)
+    return np.linspace(start, stop, count)
+
+
+def plot_sweep(result: SweepResult, axes=None, title: str | None = None):
+    """Peak |deflection| (mm), DAF, peak acceleration (and min contact force, kN) against speed.
+
+    ``axes``: a sequence of as many axes as panels (3, or 4 with contact force), or None
+    for a new figure. Returns the axes.
+    """
+    panels = 3 + (result.min_contact_force is not None)
+    if axes is None:
+        import matplotlib
+        matplotlib.use("Agg", force=False)
+        import matplotlib.pyplot as plt
+        _, axes = plt.subplots(panels, 1, figsize=(7.5, 2.3 * panels + 0.6), sharex=True, layout="constrained")
+    axes = list(np.atleast_1d(axes))
+    c = result.speeds
+    peak, daf = np.abs(result.peak_deflection), result.daf
+    for j, label in enumerate(result.labels):
+        axes[0].plot(c, 1e3 * peak[:, j], lw=1.0, label=f"x = {label} m")
+        axes[1].plot(c, daf[:, j], lw=1.0, label=f"x = {label} m")
+        axes[2].plot(c, result.peak_acceleration[:, j], lw=1.0, label=f"x = {label} m")
+    axes[0].set_ylabel("peak |deflection| [mm]")
+    axes[1].set_ylabel("DAF [-]")
+    axes[1].axhline(1.0, color="0.6", lw=0.6)
+    axes[2].set_ylabel("peak acceleration [m/s$^2$]")
+    if result.min_contact_force is not None:
+        axes[3].plot(c, 1e-3 * result.min_contact_force, lw=1.0, color="C3")
+        axes[3].axhline(0.0, color="0.5", lw=0.8)
+        axes[3].set_ylabel("min contact force [kN]")
+    for ax in axes:
+        ax.grid(True, lw=0.3)
+    axes[-1].set_xlabel("speed c [m/s]")
+    top = axes[0].secondary_xaxis("top", functions=(lambda v: 3.6 * v, lambda v: v / 3.6))
+    top.set_xlabel("speed [km/h]")
+    if len(result.labels) > 1:
+        axes[0].legend(fontsize=8)
+    if title:
+        axes[0].set_title(title, fontsize=10)
+    return axes
+
+
+def run_sweep(case_path: str | Path, out: str | Path, speeds: str, *, steps: int | None = None,
+              chunk: int = CHUNK, plots: bool = True, progress: Callable | None = None) -> SweepResult:
+    """``symbeam sweep``: run a case file at the speeds ``START:STOP:N``; write ``sweep.csv`` and ``sweep.png``.
+
+    Every input is checked (the case at the slowest and the fastest speed, the output
+    folder created) before any computation. The sweep integrates with Newmark whatever
+    the case's ``[solver] method`` (the case's steps, beta and gamma).
+    """
+    from dataclasses import replace
+
+    from .cases import load_case
+    from .cli import _writable_folder
+
+    case = load_case(case_path)
+    values = parse_speeds(speeds)
+    if steps is not None:
+        if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
+            raise InputError("--steps", steps, "an integer >= 1")
+        case.solver = replace(case.solver, steps=steps)
+    chunk = check_integer("--chunk", chunk, 1)
+    motion = case.motion
+    for c in (values.min(), values.max()):  # stability (slowest) and sizes (fastest) as for a run
+        case.motion = replace(motion, speed=float(c))
+        case.check()
+    case.motion = motion
+    out = _writable_folder(out)
+    if case.solver.method != "newmark":
+        log.info("sweep: integrating with Newmark (the case's method %s is not mapped over speeds)",
+                 case.solver.method)
+    system = case.build_system()
+    s = case.solver
+    result = sweep(system, values, case.points, steps=s.steps, beta=s.beta, gamma=s.gamma, chunk=chunk,
+                   labels=case.point_labels, progress=progress)
+    result.name = case.name
+    try:
+        result.write_csv(out / "sweep.csv")
+        if plots:
+            import matplotlib.pyplot as plt
+            axes = plot_sweep(result, title=f"{case.name}: {values.size} speeds, {s.steps} steps")
+            axes[0].figure.savefig(out / "sweep.png", dpi=130)
+            plt.close(axes[0].figure)
+    except OSError as exc:
+        raise InputError("--out", str(out), "a folder that can be written", hint=exc.strerror or str(exc)) from None
+    return result
