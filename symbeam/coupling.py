@@ -1,23 +1,33 @@
-"""Wheels meet the beam: the moving-mass terms, derived once for every basis.
+"""Wheels meet the beam: the contact terms, derived once for every basis and every vehicle.
 
-For axle k at X_k(t), with the basis's shapes phi(x) (see :mod:`symbeam.basis`), the
-wheel follows the beam, Y_k(t) = phi(X_k(t))^T q(t). Its acceleration is obtained by
-CasADi's forward AD as the total time derivative along the motion, applied twice:
+For axle k at X_k(t), with the basis's shapes phi(x) (see :mod:`symbeam.basis`) and the
+track's irregularity r(x) (:mod:`symbeam.irregularity`; 0 without one), the surface under
+the wheel is at
+
+    Y_k(t) = phi(X_k(t))^T q(t) + r(X_k(t))      (while 0 <= X_k <= L; 0 off the beam).
+
+Its velocity and acceleration are obtained by CasADi's forward AD as the total time
+derivative along the motion, applied twice:
 
     dY/dt   = dY/dt|_q + dY/dq q'
     d2Y/dt2 = d(dY/dt)/dt|_(q,q') + d(dY/dt)/dq q' + d(dY/dt)/dq' q''
-            = phi^T q'' + 2 c phi'^T q' + (c^2 phi'' + a phi')^T q    (the "full" model)
+            = phi^T q'' + 2 c phi'^T q' + (c^2 phi'' + a phi')^T q + r'' c^2 + r' a   (the "full" model)
 
-so the convective terms are never typed in. The "local" model keeps phi^T q'' only.
-The force of the beam on the wheel (upward positive) is F_k = Mw (g + d2Y/dt2) for a
-moving mass and F_k = P for a moving force; the beam carries -F_k at X_k, whose
-generalised force is -phi(X_k) F_k. The equations of motion are the residual
+so the convective terms, those of the irregularity included, are never typed in. The
+"local" model keeps phi^T q'' + d2 r(X(t))/dt2: it drops the beam's convective terms
+only. The force of the beam on the wheel F_k (upward positive) depends on the axle type
+(:mod:`symbeam.vehicles`): F_k = P for a moving force, Mw (g + d2Y/dt2) for a moving mass,
+the contact law of the spring for a sprung wheel, Mw (g + d2Y/dt2) + F_s for a two-mass
+vehicle. The beam carries -F_k at X_k, whose generalised force is -phi(X_k) F_k; axles
+with coordinates of their own (a sprung wheel's w, a body's z) add their own equations
+R_k. The equations of motion, in q = [q_beam; q_vehicles], are the residual
 
-    R(t, q, q', q'') = M_s q'' + C_s q' + K_s q + sum_k u_k(t) F_k(t, q, q', q'') = 0,
+    R_beam = M_s q'' + C_s q' + K_s q + sum_k u_k(t) F_k(t, q, q', q'') = 0,
+    R_k(t, q, q', q'') = 0                                        (each axle's own rows),
 
-with u_k = phi(X_k) while the axle is on the beam (0 <= X_k <= L) and 0 otherwise.
-Each F_k is affine in (q, q', q''), so each axle adds one rank-1 term u_k w_k^T to the
-mass, damping and stiffness matrices: the structure the Newmark solver exploits.
+with u_k = phi(X_k) while the axle is on the beam (0 <= X_k <= L) and 0 otherwise. The
+beam rows depend on the vehicles only through the k contact forces, one rank-1 term
+u_k w_k^T per axle in the Newmark matrix: the structure the Newmark solver exploits.
 """
 
 from __future__ import annotations
@@ -27,9 +37,9 @@ from dataclasses import dataclass
 import casadi as ca
 
 from .basis import Basis, BeamSymbols
-from .vehicles import MovingForce, MovingMass
+from .vehicles import MovingForce, MovingMass, SprungWheel, TwoMassVehicle
 
-__all__ = ["AxleTerms", "axle_terms", "ON_BEAM_TOLERANCE"]
+__all__ = ["AxleTerms", "axle_terms", "ON_BEAM_TOLERANCE", "static_compression"]
 
 #: relative tolerance on "the axle is on the beam" (so that X(T) = L, up to rounding, is on)
 ON_BEAM_TOLERANCE = 1e-9
@@ -41,18 +51,69 @@ class AxleTerms:
 
     position: ca.SX  #: X_k(t) (m)
     on_beam: ca.SX  #: 1 while 0 <= X_k <= L, else 0
-    shapes: ca.SX  #: u_k = on_beam * phi(X_k) (n x 1)
-    acceleration: ca.SX  #: d2Y/dt2 of the model (m/s^2); the full one for a moving force
+    shapes: ca.SX  #: u_k = on_beam * phi(X_k) (n_beam x 1)
+    acceleration: ca.SX  #: the wheel's vertical acceleration (m/s^2); the surface's for a moving force
     contact_force: ca.SX  #: F_k, force of the beam on the wheel, upward positive (N)
+    #: indices in q of the axle's own coordinates (a sprung wheel's w, a two-mass body's z)
+    coordinates: tuple[int, ...] = ()
+    #: the axle's own equations, one row per own coordinate (N), or None
+    residual: ca.SX | None = None
+    #: the contact spring's compression delta (m) of a sprung wheel, or None
+    compression: ca.SX | None = None
+    #: displacement of the wheel (sprung wheel) or of the body (two-mass) from its rest position (m), or None
+    displacement: ca.SX | None = None
 
 
-def axle_terms(basis: Basis, beam: BeamSymbols, axle: MovingForce | MovingMass, *, t: ca.SX, q: ca.SX,
-               qd: ca.SX, qdd: ca.SX, position: ca.SX, load: ca.SX, gravity: ca.SX) -> AxleTerms:
+def static_compression(axle: SprungWheel, mass, stiffness, gravity):
+    """delta_0 (m) with F(delta_0) = Mw g: Mw g / k (linear) or (Mw g / C_H)^(2/3) (Hertz)."""
+    if axle.contact_law == "linear":
+        return mass * gravity / stiffness
+    return (mass * gravity / stiffness) ** (2.0 / 3.0)
+
+
+def _contact_law(axle: SprungWheel, stiffness, delta):
+    """F(delta) (N) of the sprung wheel's contact spring."""
+    if axle.contact_law == "linear":
+        return stiffness * (ca.fmax(delta, 0) if axle.separation else delta)
+    compressed = stiffness * ca.fmax(delta, 0) ** 1.5
+    if axle.separation:
+        return compressed
+    # the same law in tension; fmax keeps both powers' derivatives finite at delta = 0
+    return compressed - stiffness * ca.fmax(-delta, 0) ** 1.5
+
+
+def axle_terms(basis: Basis, beam: BeamSymbols, axle, *, t: ca.SX, q: ca.SX, qd: ca.SX, qdd: ca.SX,
+               position: ca.SX, load: ca.SX | None = None, gravity: ca.SX, parameters: dict | None = None,
+               own: tuple[ca.SX, ca.SX, ca.SX] | None = None, coordinates: tuple[int, ...] = (),
+               profile=None) -> AxleTerms:
     """Build the axle's terms.
 
-    ``position`` is X_k(t) as an expression of the symbol ``t``; ``load`` is the axle's
-    force P (moving force) or mass Mw (moving mass) symbol.
+    Parameters
+    ----------
+    basis, beam
+        The basis and the beam's symbols.
+    axle
+        A :class:`~symbeam.vehicles.MovingForce`, :class:`~symbeam.vehicles.MovingMass`,
+        :class:`~symbeam.vehicles.SprungWheel` or :class:`~symbeam.vehicles.TwoMassVehicle`.
+    t, q, qd, qdd
+        Time and the beam's coordinates (n_beam each) as SX symbols.
+    position
+        X_k(t) (m) as an expression of the symbol ``t``.
+    load
+        The force P (moving force) or mass Mw (moving mass) symbol; or give ``parameters``.
+    gravity
+        g (m/s^2) symbol.
+    parameters
+        The axle's parameter symbols by unsuffixed name (see ``axle.parameters()``).
+    own, coordinates
+        The axle's own coordinate, its rate and acceleration (SX scalars) and their
+        indices in the system's q (for axles with ``n_coordinates = 1``).
+    profile
+        The irregularity (an :class:`~symbeam.irregularity.Profile`) or None; its
+        ``expression(x)`` gives r(x) (m).
     """
+    if parameters is None:
+        parameters = {axle.parameters()[0][0]: load}
     length = beam.length
     tol = ON_BEAM_TOLERANCE * length
     on = ca.logic_and(position >= -tol, position <= length + tol)
@@ -62,15 +123,45 @@ def axle_terms(basis: Basis, beam: BeamSymbols, axle: MovingForce | MovingMass, 
     x_eval = ca.if_else(on, position, 0.5 * length)
     phi = basis.shapes(x_eval, beam)
     y = ca.dot(phi, q)
+    if profile is not None:
+        # r(X(t)): an expression of t alone, so the AD below adds r' c and r'' c^2 + r' a
+        y = y + on * profile.expression(x_eval)
     ydot = ca.jtimes(y, ca.vertcat(t, q), ca.vertcat(1, qd))
     full = ca.jtimes(ydot, ca.vertcat(t, q, qd), ca.vertcat(1, qd, qdd))
-    if isinstance(axle, MovingForce):
-        accel, force = full, load
-    elif axle.inertia == "full":
-        accel, force = full, load * (gravity + full)
-    else:
-        accel = ca.dot(phi, qdd)
-        force = load * (gravity + accel)
-    # off the beam the wheel rolls on rigid ground: no acceleration, F = its weight
+    local = ca.dot(phi, qdd)
+    local_rate = ca.dot(phi, qd)
+    if profile is not None:
+        r = on * profile.expression(x_eval)
+        r_rate = ca.jacobian(r, t)
+        local = local + ca.jacobian(r_rate, t)
+        local_rate = local_rate + r_rate
+    inertia = getattr(axle, "inertia", "full")
+    accel = full if inertia == "full" else local
+    rate = ydot if inertia == "full" else local_rate
+    # off the beam the wheel rolls on rigid, level ground: no acceleration
     accel = ca.if_else(on, accel, 0)
-    return AxleTerms(position=position, on_beam=on, shapes=on * phi, acceleration=accel, contact_force=force)
+    extra: dict = {}
+    if isinstance(axle, MovingForce):
+        force = parameters["force"]
+    elif isinstance(axle, MovingMass):
+        force = parameters["mass"] * (gravity + accel)
+    elif isinstance(axle, SprungWheel):
+        w, _, wdd = own
+        mass, stiffness = parameters["mass"], parameters[axle.contact_parameter]
+        delta = on * y - w + static_compression(axle, mass, stiffness, gravity)
+        force = _contact_law(axle, stiffness, delta)
+        accel = wdd
+        extra = {"residual": mass * wdd + mass * gravity - force, "compression": delta, "displacement": w}
+    elif isinstance(axle, TwoMassVehicle):
+        z, zd, zdd = own
+        wheel, body = parameters["wheel_mass"], parameters["body_mass"]
+        k1, c1 = parameters["suspension_stiffness"], parameters["suspension_damping"]
+        preload = 1.0 if axle.initial == "static" else 0.0
+        suspension = k1 * (on * y - z) + c1 * (on * rate - zd) + preload * body * gravity
+        force = wheel * (gravity + accel) + suspension
+        extra = {"residual": body * zdd + body * gravity - suspension,
+                 "displacement": z + (1.0 - preload) * body * gravity / k1}
+    else:  # pragma: no cover - as_axles admits no other type
+        raise TypeError(f"unknown axle type {type(axle).__name__}")
+    return AxleTerms(position=position, on_beam=on, shapes=on * phi, acceleration=accel, contact_force=force,
+                     coordinates=tuple(coordinates), **extra)

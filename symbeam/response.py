@@ -6,6 +6,19 @@ wheel accelerations d2Y/dt2 (m/s^2, of the model used: local or full) and contac
 F_k = Mw (g + d2Y/dt2) (N, force of the beam on the wheel, upward positive). While an axle
 is off the beam it rolls on rigid ground: its acceleration is 0 and F_k its weight.
 Where F_k < 0 a rigid contact would have to pull: a real wheel would separate there.
+
+Vehicles with coordinates of their own (:mod:`symbeam.vehicles`): a sprung wheel's
+contact-spring compression delta (m) and displacement w (m), a two-mass vehicle's body
+displacement (m, from its static equilibrium on rigid, level ground); for a sprung wheel
+:meth:`Response.contact_loss` gives the intervals with delta < 0 (with separation: the
+flights, F = 0; without: where the spring pulls). The deflection uses the beam's
+coordinates q[:n_beam] only.
+
+A Newmark response of a nonlinear system (separation, Hertzian contact; Newton's method
+in each step, :mod:`symbeam.integrate.structured`) is checked on construction: every
+sample must satisfy the step's equations, R(t_k, q_k, q'_k, q''_k) = 0, to
+:data:`STEP_TOLERANCE` relative to the size of the equations' terms
+(:meth:`Response.step_residual`); otherwise ConvergenceError.
 """
 
 from __future__ import annotations
@@ -15,10 +28,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import InputError, SolverError
+from .errors import ConvergenceError, InputError, SolverError
 from .system import System
+from .vehicles import SprungWheel
 
-__all__ = ["Response", "negative_intervals"]
+__all__ = ["Response", "negative_intervals", "STEP_TOLERANCE"]
+
+#: largest relative residual of the step equations accepted from Newton's method (see step_residual)
+STEP_TOLERANCE = 1e-9
 
 
 def negative_intervals(time: np.ndarray, values: np.ndarray, mask: np.ndarray | None = None) -> list[list[float]]:
@@ -85,6 +102,7 @@ class Response:
     steps: int
     method: str = "newmark"
     _axles: tuple | None = field(default=None, repr=False)
+    _vehicle: tuple | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         bad_time = ~np.isfinite(self.time)
@@ -101,6 +119,36 @@ class Response:
             name = min(first, key=first.get)
             raise SolverError(self.method, f"non-finite generalised coordinate {name} at t = "
                               f"{self.time[first[name]]:.6g} s")
+        if self.method == "newmark" and self.system.nonlinear:
+            residual = self.step_residual()
+            k = int(np.argmax(residual))
+            if not residual[k] <= STEP_TOLERANCE:
+                raise ConvergenceError(self.method, f"Newton's method did not solve the step ending at t = "
+                                       f"{self.time[k]:.6g} s: relative residual {residual[k]:.3g} > "
+                                       f"{STEP_TOLERANCE:g} (more steps, or more iterations: "
+                                       "symbeam.integrate.structured.NEWTON_ITERATIONS)")
+
+    def step_residual(self) -> np.ndarray:
+        """Relative residual of the equations at each sample: max_i |R_i(t_k, q_k, q'_k, q''_k)| / s (-).
+
+        s is the largest size of the equations' terms over all samples and rows,
+        max_(k, i) (|M| |q''| + |C| |q'| + |K| |q| + |R(t_k, 0, 0, 0)|)_i, with M, C, K the
+        derivatives of R at the sample's state. Newmark's update makes R = 0 the step's
+        equation, so this measures how well each step was solved (rounding: ~1e-15).
+        """
+        sys = self.system
+        f = sys.state_matrices.map(self.n_samples)
+        zero = np.zeros_like(self.q)
+        m, c, k, r = (np.asarray(o) for o in f(self.time[None, :], self.q, self.qd, self.qdd, self.p))
+        r0 = np.asarray(f(self.time[None, :], zero, zero, zero, self.p)[3])
+        n = sys.n_dof
+        size = np.zeros_like(self.q)
+        for mat, vec in ((m, self.qdd), (c, self.qd), (k, self.q)):
+            blocks = np.abs(mat).reshape(n, self.n_samples, n)  # map stacks the n x n matrices side by side
+            size += np.einsum("isj,js->is", blocks, np.abs(vec))
+        size += np.abs(r0)
+        scale = float(size.max())
+        return np.abs(r).max(axis=0) / scale if scale > 0 else np.abs(r).max(axis=0)
 
     @property
     def exit_time(self) -> float:
@@ -163,8 +211,36 @@ class Response:
         return self._axle_outputs()[3][axle]
 
     def contact_loss(self, axle: int = 0) -> list[list[float]]:
-        """Intervals [t_start, t_end] (s) where the axle is on the beam and F_k < 0."""
+        """Intervals [t_start, t_end] (s) where the axle is on the beam and its contact does not press.
+
+        F_k < 0 for a rigid contact (a real wheel would separate); for a sprung wheel the
+        compression delta < 0: its flights (separation) or where its spring pulls.
+        """
+        if isinstance(self.system.axles[axle], SprungWheel):
+            return negative_intervals(self.time, self.compression(axle), self.on_beam(axle))
         return negative_intervals(self.time, self.contact_force(axle), self.on_beam(axle))
+
+    def _vehicle_outputs(self):
+        if self._vehicle is None:
+            f = self.system.vehicle_outputs.map(self.n_samples)
+            out = f(self.time[None, :], self.q, self.qd, self.qdd, self.p)
+            self._vehicle = tuple(np.asarray(o) for o in out)
+        return self._vehicle
+
+    def compression(self, axle: int = 0) -> np.ndarray:
+        """A sprung wheel's contact-spring compression delta (m; > 0 pressed, < 0 apart)."""
+        if not isinstance(self.system.axles[axle], SprungWheel):
+            raise InputError("axle", axle, "the index of a sprung wheel")
+        return self._vehicle_outputs()[0][axle]
+
+    def vehicle_displacement(self, axle: int = 0) -> np.ndarray:
+        """Displacement of the axle's own mass from its rest position (m, upward positive).
+
+        A sprung wheel's w; a two-mass vehicle's body. (Axles without coordinates: InputError.)
+        """
+        if not self.system.axles[axle].n_coordinates:
+            raise InputError("axle", axle, "the index of a sprung wheel or a two-mass vehicle")
+        return self._vehicle_outputs()[1][axle]
 
     # -- peaks -------------------------------------------------------------------------
     def peaks(self, x: float) -> dict:

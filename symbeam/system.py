@@ -1,11 +1,19 @@
 """The symbolic system: equations of motion with every physical quantity a CasADi input.
 
+The coordinates are q = [q_beam; q_vehicles]: the basis's n_beam coordinates first
+(:attr:`System.n_beam`), then the vehicles' own (a sprung wheel's w, a two-mass body's
+z; none for moving forces and masses), n_dof in all. The equations are the coupling's
+residual R(t, q, q', q'', p) = 0 (:mod:`symbeam.coupling`). When they are linear in the
+coordinates (every vehicle but a sprung wheel with separation or a Hertzian contact),
+
     M(t, p) q'' + C(t, p) q' + K(t, p) q = f(t, p)
 
-is derived from the coupling's residual (:mod:`symbeam.coupling`) by differentiation:
-M = dR/dq'', C = dR/dq', K = dR/dq, f = -R(q = q' = q'' = 0). The parameter vector p
-holds the beam's properties, gravity, the motion and each axle's force or mass, so one
-built system serves a single run, a sweep, a gradient and generated C code.
+is derived from it by differentiation: M = dR/dq'', C = dR/dq', K = dR/dq,
+f = -R(q = q' = q'' = 0). For nonlinear systems (:attr:`System.nonlinear`) the same
+derivatives depend on the state: :attr:`System.state_matrices`. The parameter vector p
+holds the beam's properties, gravity, the motion, each axle's masses, forces,
+stiffnesses and damping, and the irregularity's, so one built system serves a single
+run, a sweep, a gradient and generated C code.
 
 :func:`hand_written_matrices` is the paper's Eq. 20 typed in independently; tests
 check that the derived matrices equal it.
@@ -27,7 +35,7 @@ from .coupling import AxleTerms, axle_terms
 from .errors import InputError
 from .motion import Motion
 from .validation import check_positive
-from .vehicles import Axle, MovingForce, as_axles
+from .vehicles import Axle, MovingForce, MovingMass, TwoMassVehicle, as_axles
 
 __all__ = ["System", "build_system", "hand_written_matrices", "GRAVITY"]
 
@@ -36,9 +44,13 @@ GRAVITY = 9.81  #: m/s^2, unless a case sets ``gravity``
 _BEAM_NAMES = ("length", "youngs_modulus", "second_moment", "mass_per_length", "damping_ratio")
 
 
+def _suffixed(name: str, k: int) -> str:
+    return name if k == 0 else f"{name}_{k + 1}"
+
+
 def _axle_parameter(k: int, axle: Axle) -> str:
-    base = "force" if isinstance(axle, MovingForce) else "mass"
-    return base if k == 0 else f"{base}_{k + 1}"
+    """Name of axle k's first parameter: ``force``, ``mass``, ``wheel_mass`` ... suffixed ``_<k+1>`` for k > 0."""
+    return _suffixed(axle.parameters()[0][0], k)
 
 
 @dataclass
@@ -66,10 +78,30 @@ class System:
     terms: list[AxleTerms]
     travel: float  #: distance the leading axle covers until the last one leaves (m)
     _functions: dict = field(default_factory=dict, repr=False)
+    #: number of the basis's (beam) coordinates, the first of q; None: ``basis.n_dof``
+    beam_dof: int | None = None
+    #: the track's irregularity r(x) (:mod:`symbeam.irregularity`), or None
+    irregularity: object = None
 
     @property
     def n_dof(self) -> int:
+        """All coordinates: the beam's and the vehicles' own."""
         return self.q.shape[0]
+
+    @property
+    def n_beam(self) -> int:
+        """The beam's (basis) coordinates: q[:n_beam]."""
+        return self.basis.n_dof if self.beam_dof is None else self.beam_dof
+
+    @property
+    def n_vehicle(self) -> int:
+        """The vehicles' own coordinates (after the beam's in q)."""
+        return sum(len(tm.coordinates) for tm in self.terms)
+
+    @property
+    def nonlinear(self) -> bool:
+        """True if the equations are not linear in the coordinates (separation, Hertzian contact)."""
+        return any(not a.linear for a in self.axles)
 
     @property
     def n_axles(self) -> int:
@@ -103,7 +135,11 @@ class System:
 
     @property
     def matrices(self) -> ca.Function:
-        """(t, p) -> (M, C, K, f) with M q'' + C q' + K q = f."""
+        """(t, p) -> (M, C, K, f) with M q'' + C q' + K q = f (linear systems; see :attr:`state_matrices`)."""
+        if self.nonlinear:
+            raise InputError("system", "a nonlinear system (sprung wheel with separation or Hertzian contact)",
+                             "a linear one for System.matrices: use System.state_matrices (t, q, qd, qdd, p)")
+
         def build():
             r = self.residual
             m = ca.jacobian(r, self.qdd)
@@ -115,6 +151,41 @@ class System:
         return self._cached("matrices", build)
 
     @property
+    def state_matrices(self) -> ca.Function:
+        """(t, q, qd, qdd, p) -> (M, C, K, R): dR/dq'', dR/dq', dR/dq and R at a state (every system)."""
+        def build():
+            r = self.residual
+            return ca.Function("state_matrices", [self.t, self.q, self.qd, self.qdd, self.p],
+                               [ca.jacobian(r, self.qdd), ca.jacobian(r, self.qd), ca.jacobian(r, self.q), r],
+                               ["t", "q", "qd", "qdd", "p"], ["M", "C", "K", "R"])
+        return self._cached("state_matrices", build)
+
+    @property
+    def explicit_acceleration(self) -> ca.Function:
+        """(t, q, qd, p) -> q'' solving M(t, q, q') q'' = -R(t, q, q', 0) (R is linear in q''), by a dense LU."""
+        def build():
+            n = self.n_dof
+            t, q, qd, p = ca.MX.sym("t"), ca.MX.sym("q", n), ca.MX.sym("qd", n), ca.MX.sym("p", self.p.shape[0])
+            m, _, _, r0 = self.state_matrices(t, q, qd, ca.MX.zeros(n), p)
+            return ca.Function("explicit_acceleration", [t, q, qd, p], [ca.solve(m, -r0, "lapacklu")],
+                               ["t", "q", "qd", "p"], ["qdd"])
+        return self._cached("explicit_acceleration", build)
+
+    @property
+    def vehicle_outputs(self) -> ca.Function:
+        """(t, q, qd, qdd, p) -> (compression, displacement), one row per axle (0 where it has none).
+
+        compression: a sprung wheel's contact spring delta (m); displacement: a sprung
+        wheel's w or a two-mass body's displacement from its rest position (m).
+        """
+        def build():
+            cols = [ca.vertcat(*[getattr(tm, name) if getattr(tm, name) is not None else ca.SX(0)
+                                 for tm in self.terms]) for name in ("compression", "displacement")]
+            return ca.Function("vehicle_outputs", [self.t, self.q, self.qd, self.qdd, self.p], cols,
+                               ["t", "q", "qd", "qdd", "p"], ["compression", "displacement"])
+        return self._cached("vehicle_outputs", build)
+
+    @property
     def residual_function(self) -> ca.Function:
         """(t, q, qd, qdd, p) -> R."""
         return self._cached("residual", lambda: ca.Function(
@@ -123,7 +194,10 @@ class System:
 
     @property
     def axle_matrices(self) -> ca.Function:
-        """(t, p) -> (U, F_m, F_c, F_k): u_k as columns of U and the rows dF_k/dq'', dF_k/dq', dF_k/dq."""
+        """(t, p) -> (U, F_m, F_c, F_k): u_k as columns of U and the rows dF_k/dq'', dF_k/dq', dF_k/dq.
+
+        (Linear systems; the rows span all n_dof coordinates, U the beam's n_beam.)
+        """
         def build():
             u = ca.horzcat(*[tm.shapes for tm in self.terms])
             force = ca.vertcat(*[tm.contact_force for tm in self.terms])
@@ -149,8 +223,9 @@ class System:
             x = ca.SX.sym("x")
             phi = self.basis.shapes(x, self.beam_symbols)
             d2 = ca.jacobian(ca.jacobian(phi, x), x)
-            v = ca.dot(phi, self.q)
-            moment = self.basis.flexural_rigidity_at(x, self.beam_symbols) * ca.dot(d2, self.q)
+            q_beam = self.q[:phi.shape[0]]  # the beam's coordinates (the vehicles' own do not deflect it)
+            v = ca.dot(phi, q_beam)
+            moment = self.basis.flexural_rigidity_at(x, self.beam_symbols) * ca.dot(d2, q_beam)
             return ca.Function("field", [x, self.q, self.p], [v, moment], ["x", "q", "p"],
                                ["deflection", "bending_moment"])
         return self._cached("field", build)
@@ -167,7 +242,7 @@ class System:
 
 
 def build_system(beam: Beam, vehicle, motion: Motion, *, basis: Basis | None = None, modes: int = 6,
-                 gravity: float = GRAVITY) -> System:
+                 gravity: float = GRAVITY, irregularity=None) -> System:
     """Build the symbolic system for ``vehicle`` (an axle or a list of axles) on ``beam``.
 
     Parameters
@@ -175,7 +250,8 @@ def build_system(beam: Beam, vehicle, motion: Motion, *, basis: Basis | None = N
     beam
         The beam (SI units).
     vehicle
-        A :class:`~symbeam.vehicles.MovingForce`, a :class:`~symbeam.vehicles.MovingMass`,
+        An axle (:class:`~symbeam.vehicles.MovingForce`, :class:`~symbeam.vehicles.MovingMass`,
+        :class:`~symbeam.vehicles.SprungWheel`, :class:`~symbeam.vehicles.TwoMassVehicle`)
         or a sequence of them.
     motion
         Entry speed, acceleration and free vibration after exit.
@@ -183,33 +259,73 @@ def build_system(beam: Beam, vehicle, motion: Motion, *, basis: Basis | None = N
         The basis; by default ``ModalBasis(beam.supports, modes)``.
     gravity
         g (m/s^2), > 0.
+    irregularity
+        The track's vertical profile r(x) under every wheel (a
+        :class:`~symbeam.irregularity.Profile`), or None.
+
+    The parameters are the beam's, ``gravity``, ``speed``, ``acceleration``, then each
+    axle's (``axle.parameters()``, suffixed ``_2``, ``_3`` ... for the second, third axle),
+    then the irregularity's. The coordinates are the basis's, then each axle's own.
     """
+    from .irregularity import Profile
+
     axles = as_axles(vehicle)
     gravity = check_positive("gravity", gravity, "m/s^2")
+    if irregularity is not None and not isinstance(irregularity, Profile):
+        raise InputError("irregularity", irregularity, "a symbeam.irregularity.Profile or None")
     travel = beam.length + max(a.offset for a in axles)
     motion.check_exits(travel)
     if basis is None:
         basis = ModalBasis(beam.supports, modes)
+    if irregularity is not None:
+        irregularity.check_covers(beam.length)
+        rigid = [k for k, a in enumerate(axles) if isinstance(a, (MovingMass, TwoMassVehicle))]
+        if rigid and not irregularity.smooth:
+            raise InputError("irregularity", irregularity, "a smooth profile (a step with transition > 0, a sine, a "
+                             "B-spline table) under wheels in rigid contact",
+                             hint=f"axle {rigid[0] + 1} is in rigid contact: a sharp step or a slope kink needs an "
+                                  "impulse the model does not have; use a sprung wheel")
     names = list(_BEAM_NAMES) + ["gravity", "speed", "acceleration"]
     values = [getattr(beam, n) for n in _BEAM_NAMES] + [gravity, motion.speed, motion.acceleration]
     for k, axle in enumerate(axles):
-        names.append(_axle_parameter(k, axle))
-        values.append(axle.force if isinstance(axle, MovingForce) else axle.mass)
+        for name, value in axle.parameters():
+            names.append(_suffixed(name, k))
+            values.append(value)
+    if irregularity is not None:
+        for name, value in irregularity.parameters():
+            names.append(name)
+            values.append(value)
     p = ca.SX.sym("p", len(names))
     sym = dict(zip(names, ca.vertsplit(p)))
     beam_sym = BeamSymbols(*(sym[n] for n in _BEAM_NAMES))
     n = basis.n_dof
     t, q, qd, qdd = ca.SX.sym("t"), ca.SX.sym("q", n), ca.SX.sym("qd", n), ca.SX.sym("qdd", n)
+    own_q, own_qd, own_qdd = [], [], []
+    profile = None if irregularity is None else irregularity.bind(sym)
     lead = motion_mod.position(t, sym["speed"], sym["acceleration"])
-    terms = [axle_terms(basis, beam_sym, axle, t=t, q=q, qd=qd, qdd=qdd, position=lead - axle.offset,
-                        load=sym[_axle_parameter(k, axle)], gravity=sym["gravity"])
-             for k, axle in enumerate(axles)]
+    terms = []
+    for k, axle in enumerate(axles):
+        own, index = None, ()
+        if axle.n_coordinates:
+            label = f"{type(axle).__name__.lower()}_{k + 1}"
+            own = (ca.SX.sym(label), ca.SX.sym(label + "_rate"), ca.SX.sym(label + "_acceleration"))
+            index = (n + len(own_q),)
+            own_q.append(own[0])
+            own_qd.append(own[1])
+            own_qdd.append(own[2])
+        parameters = {name: sym[_suffixed(name, k)] for name, _ in axle.parameters()}
+        terms.append(axle_terms(basis, beam_sym, axle, t=t, q=q, qd=qd, qdd=qdd, position=lead - axle.offset,
+                                gravity=sym["gravity"], parameters=parameters, own=own, coordinates=index,
+                                profile=profile))
     residual = basis.mass(beam_sym) @ qdd + basis.damping(beam_sym) @ qd + basis.stiffness(beam_sym) @ q
     for tm in terms:
         residual += tm.shapes * tm.contact_force
+    if own_q:
+        residual = ca.vertcat(residual, *[tm.residual for tm in terms if tm.residual is not None])
+        q, qd, qdd = ca.vertcat(q, *own_q), ca.vertcat(qd, *own_qd), ca.vertcat(qdd, *own_qdd)
     return System(beam=beam, basis=basis, axles=axles, motion=motion, gravity=gravity, parameter_names=tuple(names),
                   defaults=np.array(values, dtype=float), t=t, q=q, qd=qd, qdd=qdd, p=p, beam_symbols=beam_sym,
-                  residual=residual, terms=terms, travel=travel)
+                  residual=residual, terms=terms, travel=travel, beam_dof=n, irregularity=irregularity)
 
 
 def hand_written_matrices(system: System) -> ca.Function:
@@ -224,6 +340,8 @@ def hand_written_matrices(system: System) -> ca.Function:
     basis = system.basis
     if not isinstance(basis, ModalBasis):
         raise TypeError("hand_written_matrices is the modal form (Eq. 20); use a ModalBasis")
+    if not all(isinstance(a, (MovingForce, MovingMass)) for a in system.axles) or system.irregularity is not None:
+        raise TypeError("hand_written_matrices is Eq. 20: moving forces and masses on a smooth track only")
     sym = dict(zip(system.parameter_names, ca.vertsplit(system.p)))
     length, ei, mass, zeta = sym["length"], sym["youngs_modulus"] * sym["second_moment"], sym["mass_per_length"], \
         sym["damping_ratio"]

@@ -62,8 +62,15 @@ def _check(steps, after_exit_steps, beta, gamma, solve, layout="split"):
         raise InputError("layout", layout, "one of " + ", ".join(LAYOUTS))
 
 
-def _acceleration(system: System, t, d, v, h_coefs, p, solve: str):
-    """Solve (M + c_c C + c_k K) a = -R(t, d, v, 0) for a, with (c_c, c_k) = h_coefs."""
+def _acceleration(system: System, t, d, v, h_coefs, p, solve: str, guess=None):
+    """Solve (M + c_c C + c_k K) a = -R(t, d, v, 0) for a, with (c_c, c_k) = h_coefs.
+
+    Systems with vehicle coordinates or nonlinear contact: :mod:`symbeam.integrate.structured`
+    (Woodbury and a Schur complement; Newton's method from ``guess`` if nonlinear).
+    """
+    if system.n_vehicle or system.nonlinear:
+        from .structured import coupled_acceleration
+        return coupled_acceleration(system, t, d, v, h_coefs, p, solve, guess=guess)
     c_c, c_k = h_coefs
     n = system.n_dof
     r0 = system.residual_function(t, d, v, ca.SX.zeros(n), p)
@@ -106,7 +113,7 @@ def step_function(system: System, beta: float = 0.25, gamma: float = 0.5, solve:
     d, v, a = z[:n], z[n:2 * n], z[2 * n:]
     d_pred = d + h * v + h**2 * (0.5 - beta) * a
     v_pred = v + h * (1 - gamma) * a
-    a1 = _acceleration(system, t1, d_pred, v_pred, (gamma * h, beta * h**2), p, solve)
+    a1 = _acceleration(system, t1, d_pred, v_pred, (gamma * h, beta * h**2), p, solve, guess=a)
     z1 = ca.vertcat(d_pred + beta * h**2 * a1, v_pred + gamma * h * a1, a1)
     step = ca.Function("newmark_step", [z, t1, h, p], [z1], ["z", "t1", "h", "p"], ["z1"])
     if step.n_instructions() > SPLIT_LIMIT:

@@ -1,0 +1,280 @@
+"""Track irregularities: a vertical profile r(x) (m, upward positive) under every wheel.
+
+The profile adds to the beam's deflection in the contact kinematics (:mod:`symbeam.coupling`),
+
+    Y_k(t) = v(X_k, t) + r(X_k),   dY/dt = v_t + c v_x + r' c,
+    d2Y/dt2 = (local and convective beam terms) + r'' c^2 + r' a,
+
+where r is a CasADi expression of the wheel position X_k(t), so the same AD that derives the
+beam's convective terms derives the profile's. The profile acts while the axle is on the
+beam (0 <= X_k <= L); off it the wheel runs on rigid, level ground (r = 0 there), so a
+profile with r(0) != 0 or r(L) != 0 meets the wheel as a step at the entry or the exit.
+
+Profiles (SI units; every number of a built-in shape is a CasADi parameter of the system,
+so it can be swept and differentiated):
+
+- :class:`SineProfile`: r = A sin(2 pi x / lambda + phase).
+- :class:`StepProfile`: a step of height h at x0, sharp or over a transition length l
+  (r = h (1 - cos(pi (x - x0) / l)) / 2 on [x0, x0 + l]: continuous slope).
+- :class:`RampProfile`: r rises linearly by h from x0 to x0 + l (slope kinks at both ends).
+- :class:`TabulatedProfile`: measured heights at positions (e.g. a CSV file,
+  :meth:`TabulatedProfile.from_csv`), interpolated by ``ca.interpolant``: ``"bspline"``
+  (a cubic B-spline through the points: continuous r, r', r'') or ``"linear"`` (r' is
+  piecewise constant, r'' = 0); scaled by the parameter ``irregularity_scale``.
+- :func:`iso8608_profile`: a random profile of an ISO 8608 class A..H with a seed, as a
+  tabulated B-spline.
+
+Smoothness matters for a wheel in rigid contact (:class:`~symbeam.vehicles.MovingMass`,
+:class:`~symbeam.vehicles.TwoMassVehicle`): a step in r or a kink in its slope would
+need an impulse there, which the contact force F = Mw (g + d2Y/dt2) does not contain (AD
+gives r' = 0 across a step, r'' = 0 across a kink). Such profiles (:attr:`Profile.smooth`
+False: a sharp step, a ramp, linear interpolation) are refused with rigid contacts; a
+sprung wheel's contact spring takes them as they are.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Mapping
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from .errors import InputError
+from .validation import check_nonnegative, check_positive, check_real, is_integer
+
+__all__ = ["Profile", "SineProfile", "StepProfile", "RampProfile", "TabulatedProfile", "iso8608_profile",
+           "ISO8608_CLASSES", "INTERPOLATIONS"]
+
+INTERPOLATIONS = ("bspline", "linear")
+#: ISO 8608 classes: geometric mean of the displacement PSD G_d(n0) at n0 = 0.1 cycle/m (m^3)
+ISO8608_CLASSES = {c: 16e-6 * 4.0**k for k, c in enumerate("ABCDEFGH")}
+
+
+class _Bound:
+    """A profile with its parameters bound to SX symbols: ``expression(x)`` -> r(x)."""
+
+    def __init__(self, profile: Profile, symbols: Mapping):
+        self.profile = profile
+        self.symbols = symbols
+
+    def expression(self, x):
+        return self.profile.expression(x, self.symbols)
+
+
+class Profile:
+    """A vertical track profile r(x) (m). Subclasses implement :meth:`parameters` and :meth:`expression`."""
+
+    #: r, r' continuous and r'' bounded: usable under a rigid contact
+    smooth: bool = True
+
+    def parameters(self) -> tuple[tuple[str, float], ...]:  # pragma: no cover - interface
+        """(name, value) of the profile's CasADi parameters (SI units)."""
+        raise NotImplementedError
+
+    def expression(self, x, symbols: Mapping):  # pragma: no cover - interface
+        """r(x) (m) as a CasADi expression of x, with the parameters from ``symbols`` (name -> SX)."""
+        raise NotImplementedError
+
+    def bind(self, symbols: Mapping) -> _Bound:
+        """The profile with its parameters taken from ``symbols``."""
+        return _Bound(self, symbols)
+
+    def check_covers(self, length: float) -> None:
+        """Raise InputError if r is not defined on the whole beam [0, length] (m)."""
+
+    def values(self, x, derivative: int = 0) -> np.ndarray:
+        """Numeric r (derivative 0), r' (1) or r'' (2) at the positions ``x`` (m), with the profile's values."""
+        if derivative not in (0, 1, 2):
+            raise InputError("derivative", derivative, "0, 1 or 2")
+        names = [n for n, _ in self.parameters()]
+        p = ca.SX.sym("p", len(names))
+        xs = ca.SX.sym("x")
+        r = self.expression(xs, dict(zip(names, ca.vertsplit(p))))
+        for _ in range(derivative):
+            r = ca.jacobian(r, xs)
+        f = ca.Function("r", [xs, p], [r])
+        x = np.atleast_1d(np.asarray(x, dtype=float))
+        values = [v for _, v in self.parameters()]
+        return np.asarray(f.map(x.size)(x[None, :], ca.repmat(ca.DM(values), 1, x.size))).ravel()
+
+
+class SineProfile(Profile):
+    """r = A sin(2 pi x / lambda + phase): ``amplitude`` A (m), ``wavelength`` lambda (m), ``phase`` (rad)."""
+
+    def __init__(self, amplitude: float, wavelength: float, phase: float = 0.0):
+        self.amplitude = check_real("irregularity.amplitude", amplitude, "m")
+        self.wavelength = check_positive("irregularity.wavelength", wavelength, "m")
+        self.phase = check_real("irregularity.phase", phase, "rad")
+
+    def __repr__(self) -> str:
+        return f"SineProfile({self.amplitude!r}, {self.wavelength!r}, {self.phase!r})"
+
+    def parameters(self):
+        return (("irregularity_amplitude", self.amplitude), ("irregularity_wavelength", self.wavelength),
+                ("irregularity_phase", self.phase))
+
+    def expression(self, x, symbols):
+        a, lam, phase = (symbols[n] for n, _ in self.parameters())
+        return a * ca.sin(2 * math.pi * x / lam + phase)
+
+
+class StepProfile(Profile):
+    """A step of ``height`` h (m) at ``position`` x0 (m), sharp (``transition`` 0) or over ``transition`` l (m).
+
+    r = 0 for x < x0, h for x >= x0 + l, and h (1 - cos(pi (x - x0) / l)) / 2 in between.
+    """
+
+    def __init__(self, height: float, position: float, transition: float = 0.0):
+        self.height = check_real("irregularity.height", height, "m")
+        self.position = check_real("irregularity.position", position, "m")
+        self.transition = check_nonnegative("irregularity.transition", transition, "m")
+        self.smooth = self.transition > 0
+
+    def __repr__(self) -> str:
+        return f"StepProfile({self.height!r}, {self.position!r}, {self.transition!r})"
+
+    def parameters(self):
+        out = (("irregularity_height", self.height), ("irregularity_position", self.position))
+        return out + ((("irregularity_transition", self.transition),) if self.transition > 0 else ())
+
+    def expression(self, x, symbols):
+        h, x0 = symbols["irregularity_height"], symbols["irregularity_position"]
+        if self.transition == 0:
+            return h * (x >= x0)
+        s = ca.fmin(ca.fmax((x - x0) / symbols["irregularity_transition"], 0), 1)
+        return h * (1 - ca.cos(math.pi * s)) / 2
+
+
+class RampProfile(Profile):
+    """r rises linearly by ``height`` h (m) from ``start`` x0 (m) over ``length`` l (m), then stays at h."""
+
+    smooth = False
+
+    def __init__(self, height: float, start: float, length: float):
+        self.height = check_real("irregularity.height", height, "m")
+        self.start = check_real("irregularity.start", start, "m")
+        self.length = check_positive("irregularity.length", length, "m")
+
+    def __repr__(self) -> str:
+        return f"RampProfile({self.height!r}, {self.start!r}, {self.length!r})"
+
+    def parameters(self):
+        return (("irregularity_height", self.height), ("irregularity_start", self.start),
+                ("irregularity_length", self.length))
+
+    def expression(self, x, symbols):
+        h, x0, length = (symbols[n] for n, _ in self.parameters())
+        return h * ca.fmin(ca.fmax((x - x0) / length, 0), 1)
+
+
+class TabulatedProfile(Profile):
+    """Heights ``heights`` (m) at increasing ``positions`` (m), interpolated (``"bspline"`` or ``"linear"``).
+
+    r(x) = s * interp(x) with s the parameter ``irregularity_scale`` (``scale``, default 1).
+    The positions must cover the beam, [0, L].
+    """
+
+    def __init__(self, positions, heights, interpolation: str = "bspline", scale: float = 1.0):
+        if interpolation not in INTERPOLATIONS:
+            raise InputError("irregularity.interpolation", interpolation, "one of " + ", ".join(INTERPOLATIONS))
+        try:
+            x = np.asarray(positions, dtype=float).ravel()
+            r = np.asarray(heights, dtype=float).ravel()
+        except (TypeError, ValueError):
+            raise InputError("irregularity.positions", positions, "sequences of numbers (m)") from None
+        if x.size != r.size or x.size < 4:
+            raise InputError("irregularity.positions", f"{x.size} positions, {r.size} heights",
+                             "as many heights as positions, at least 4")
+        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(r))):
+            raise InputError("irregularity.heights", "non-finite values", "finite numbers (m)")
+        if not np.all(np.diff(x) > 0):
+            k = int(np.argmax(~(np.diff(x) > 0)))
+            raise InputError(f"irregularity.positions[{k + 1}]", float(x[k + 1]),
+                             f"a position > {x[k]:g} m (strictly increasing)")
+        self.positions, self.heights = x, r
+        self.interpolation = interpolation
+        self.scale = check_real("irregularity.scale", scale, "-")
+        self.smooth = interpolation == "bspline"
+        self._interpolant = ca.interpolant("irregularity", interpolation, [x.tolist()], r.tolist())
+
+    def __repr__(self) -> str:
+        return (f"TabulatedProfile({self.positions.size} points on [{self.positions[0]:g}, {self.positions[-1]:g}] m, "
+                f"{self.interpolation!r})")
+
+    @classmethod
+    def from_csv(cls, path: str | Path, interpolation: str = "bspline", scale: float = 1.0) -> TabulatedProfile:
+        """Read two columns, position (m) and height (m), from a CSV file; a non-numeric first row is a header."""
+        path = Path(path)
+        if not path.is_file():
+            raise InputError("irregularity.file", str(path), "an existing CSV file")
+        rows = []
+        with path.open(newline="") as fh:
+            for k, row in enumerate(csv.reader(fh)):
+                if not row or all(not c.strip() for c in row):
+                    continue
+                try:
+                    values = [float(c) for c in row[:2]]
+                except ValueError:
+                    if k == 0:
+                        continue  # the header
+                    raise InputError(f"irregularity.file line {k + 1}", ",".join(row),
+                                     "two numbers: position (m), height (m)") from None
+                if len(values) < 2:
+                    raise InputError(f"irregularity.file line {k + 1}", ",".join(row),
+                                     "two numbers: position (m), height (m)")
+                rows.append(values)
+        data = np.array(rows, dtype=float).reshape(-1, 2)
+        return cls(data[:, 0], data[:, 1], interpolation, scale)
+
+    def parameters(self):
+        return (("irregularity_scale", self.scale),)
+
+    def expression(self, x, symbols):
+        return symbols["irregularity_scale"] * self._interpolant(x)
+
+    def check_covers(self, length: float) -> None:
+        if self.positions[0] > 0 or self.positions[-1] < length:
+            raise InputError("irregularity.positions", f"[{self.positions[0]:g}, {self.positions[-1]:g}] m",
+                             f"positions covering the beam, [0, {length:g}] m")
+
+
+def iso8608_profile(road_class: str, length: float, seed: int, *, lowest: float = 0.011, highest: float = 2.83,
+                    components: int = 2000, spacing: float | None = None, interpolation: str = "bspline",
+                    zero_ends: bool = True) -> TabulatedProfile:
+    """A random profile of ISO 8608 class ``road_class`` (``"A"`` .. ``"H"``) over [0, length] (m).
+
+    The displacement PSD is G_d(n) = G_d(n0) (n / n0)^-2 with n0 = 0.1 cycle/m and G_d(n0)
+    the class's geometric mean (16e-6 m^3 for A, times 4 per class). The profile is the
+    sum of ``components`` cosines at spatial frequencies n_i evenly spaced on [``lowest``,
+    ``highest``] (cycle/m; ISO 8608's band is 0.011 to 2.83), amplitudes
+    sqrt(2 G_d(n_i) dn) and phases uniform on [0, 2 pi) drawn with ``seed``
+    (``numpy.random.default_rng``), tabulated every ``spacing`` m (default: a tenth of the
+    shortest wavelength, at most L / 200) and interpolated. ``zero_ends`` subtracts the
+    line through the end values so that r(0) = r(L) = 0 (the wheel meets no step at the
+    entry or the exit; this removes part of the longest wavelengths' content).
+    """
+    if not isinstance(road_class, str) or road_class.upper() not in ISO8608_CLASSES:
+        raise InputError("irregularity.class", road_class, "one of " + ", ".join(ISO8608_CLASSES))
+    length = check_positive("irregularity.length", length, "m")
+    if not is_integer(seed) or seed < 0:
+        raise InputError("irregularity.seed", seed, "an integer >= 0")
+    lowest = check_positive("irregularity.lowest", lowest, "cycle/m")
+    highest = check_positive("irregularity.highest", highest, "cycle/m")
+    if not highest > lowest:
+        raise InputError("irregularity.highest", highest, f"a spatial frequency > lowest = {lowest:g} cycle/m")
+    if not is_integer(components) or components < 1:
+        raise InputError("irregularity.components", components, "an integer >= 1")
+    dx = min(0.1 / highest, length / 200) if spacing is None else check_positive("irregularity.spacing", spacing, "m")
+    rng = np.random.default_rng(int(seed))
+    dn = (highest - lowest) / components
+    n = lowest + (np.arange(components) + 0.5) * dn
+    amplitude = np.sqrt(2 * ISO8608_CLASSES[road_class.upper()] * (n / 0.1) ** -2 * dn)
+    phase = rng.uniform(0, 2 * np.pi, components)
+    x = np.linspace(0.0, length, int(math.ceil(length / dx)) + 1)
+    r = (amplitude[None, :] * np.cos(2 * np.pi * n[None, :] * x[:, None] + phase[None, :])).sum(axis=1)
+    if zero_ends:
+        r = r - (r[0] + (r[-1] - r[0]) * x / length)
+    return TabulatedProfile(x, r, interpolation)

@@ -1,0 +1,148 @@
+"""Vehicles with coordinates of their own (sprung wheel, two-mass vehicle): validation, system layout, solves."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import symbeam.integrate.structured as structured
+from symbeam import Beam, Motion, MovingForce, MovingMass, build_system, simulate
+from symbeam.basis.fe import FiniteElementBasis
+from symbeam.damper import add_damper
+from symbeam.errors import ConvergenceError, InputError
+from symbeam.vehicles import SprungWheel, TwoMassVehicle, as_axles
+
+OLSSON = Beam(25.0, 2.87e9, 2.9, 2303.0)
+CANTILEVER = Beam(7.62, 2.07e11, 4.58e-5, 46.0, "fixed-free")
+TWO_MASS = TwoMassVehicle(5757.5, 23030.0, 2.306e6, 57617.0)
+
+
+def relative(a, b):
+    return float(np.abs(a - b).max() / np.abs(b).max())
+
+
+@pytest.mark.parametrize("make, field", [
+    (lambda: SprungWheel(100.0), "vehicle.contact_stiffness"),  # the linear law needs k
+    (lambda: SprungWheel(100.0, "hertz", stiffness=1e8), "vehicle.contact_stiffness"),  # k with Hertz
+    (lambda: SprungWheel(100.0, "hertz"), "vehicle.hertz_coefficient"),
+    (lambda: SprungWheel(100.0, "elastic", stiffness=1e8), "vehicle.contact_law"),
+    (lambda: SprungWheel(100.0, stiffness=-1.0), "vehicle.contact_stiffness"),
+    (lambda: SprungWheel(100.0, stiffness=1e8, separation="yes"), "vehicle.separation"),
+    (lambda: SprungWheel(0.0, stiffness=1e8), "vehicle.mass"),
+    (lambda: TwoMassVehicle(1.0, 1.0, 1.0, -1.0), "vehicle.suspension_damping"),
+    (lambda: TwoMassVehicle(1.0, 1.0, 0.0), "vehicle.suspension_stiffness"),
+    (lambda: TwoMassVehicle(1.0, 1.0, 1.0, initial="rest"), "vehicle.initial"),
+    (lambda: TwoMassVehicle(1.0, 1.0, 1.0, inertia="convective"), "vehicle.inertia"),
+    (lambda: TwoMassVehicle(1.0, 1.0, 1.0, offset=-2.0), "vehicle.offset"),
+    (lambda: as_axles([TWO_MASS, "wheel"]), "vehicle[1]"),
+])
+def test_bad_vehicles_name_the_field(make, field):
+    with pytest.raises(InputError) as info:
+        make()
+    assert info.value.field == field
+
+
+def test_coordinates_and_parameters():
+    axles = [MovingMass(2000.0), TwoMassVehicle(1.0e3, 4.0e3, 1e6, 1e3, offset=3.0),
+             SprungWheel(500.0, "hertz", hertz_coefficient=1e11, offset=5.0)]
+    system = build_system(OLSSON, axles, Motion(30.0), modes=4)
+    assert (system.n_beam, system.n_vehicle, system.n_dof) == (4, 2, 6)
+    assert system.parameter_names[8:] == ("mass", "wheel_mass_2", "body_mass_2", "suspension_stiffness_2",
+                                          "suspension_damping_2", "mass_3", "hertz_coefficient_3")
+    assert [tm.coordinates for tm in system.terms] == [(), (4,), (5,)]
+    assert system.nonlinear  # a Hertzian spring
+    with pytest.raises(InputError, match="state_matrices"):
+        system.matrices(0.0, system.defaults)
+    assert not build_system(OLSSON, TWO_MASS, Motion(30.0)).nonlinear
+
+
+def _cases():
+    fe = FiniteElementBasis(OLSSON, 6)
+    yield "two-mass modal", build_system(OLSSON, TWO_MASS, Motion(60.0, acceleration=5.0), modes=6), 200
+    yield "two-mass FE", build_system(OLSSON, TWO_MASS, Motion(60.0), basis=fe), 200
+    yield "sprung linear", build_system(OLSSON, SprungWheel(5757.5, stiffness=1e8, separation=False),
+                                        Motion(60.0)), 200
+    damped = Beam(25.0, 2.87e9, 2.9, 2303.0, damping_ratio=0.02)
+    axles = [SprungWheel(4000.0, "hertz", hertz_coefficient=1e10), MovingForce(5e4, offset=2.0),
+             TwoMassVehicle(2000.0, 8000.0, 1e6, 2e4, initial="zero", offset=4.0), MovingMass(3000.0, offset=6.0)]
+    yield "mixed FE", build_system(damped, axles, Motion(70.0), basis=FiniteElementBasis(damped, 5)), 300
+    yield "separating cantilever", build_system(CANTILEVER, SprungWheel(2629.0, stiffness=1e9), Motion(50.8)), 500
+
+
+@pytest.mark.parametrize("name, system, steps", list(_cases()), ids=lambda v: v if isinstance(v, str) else "")
+def test_structured_solve_equals_dense(name, system, steps):
+    """Woodbury + Schur complement against the assembled Jacobian's LU.
+
+    Both solve the same linear systems in each Newton iteration; rounding differs by a
+    few ulps of the largest terms. q agrees to 1e-12 relative (measured 2e-16 .. 2e-15).
+    q'' is dominated, on elements, by the highest element modes, whose solve amplifies
+    rounding by the matrix's condition (measured 6e-12): 1e-10. The separating wheel
+    bounces after its landing (an undamped contact spring: chatter), which amplifies any
+    difference from step to step: 1e-12 up to the first landing, 1e-9 over the traversal
+    (measured 4e-12).
+    """
+    a = simulate(system, steps=steps, solve="structured")
+    b = simulate(system, steps=steps, solve="dense")
+    if name == "separating cantilever":
+        landing = a.contact_loss(0)[0][1]
+        assert abs(landing - b.contact_loss(0)[0][1]) < 1e-12
+        before = a.time < landing
+        assert relative(a.q[:, before], b.q[:, before]) < 1e-12
+        assert relative(a.q, b.q) < 1e-9
+        return
+    assert relative(a.q, b.q) < 1e-12
+    assert relative(a.qdd, b.qdd) < 1e-10
+
+
+def test_separating_wheel_flies():
+    """The Fig. 6/7 cantilever: the sprung wheel leaves the beam and lands again; F = 0 in flight."""
+    system = build_system(CANTILEVER, SprungWheel(2629.0, stiffness=1e9), Motion(50.8))
+    r = simulate(system, steps=1000)
+    flights = r.contact_loss(0)
+    assert flights and 0.075 < flights[0][0] < 0.09 < flights[0][1] < 0.12
+    inside = (r.time > flights[0][0] + 1e-3) & (r.time < flights[0][1] - 1e-3)
+    assert np.all(r.contact_force(0)[inside] == 0) and np.all(r.compression(0)[inside] < 0)
+    # in flight the wheel falls freely: w'' = -g exactly (the step's equation, solved by Newton)
+    assert np.allclose(r.wheel_acceleration(0)[inside], -9.81, rtol=1e-9)
+    assert r.step_residual().max() < 1e-12
+
+
+def test_too_few_newton_iterations_are_refused(monkeypatch):
+    """One Newton iteration leaves the steps where the contact switches unsolved: ConvergenceError."""
+    monkeypatch.setattr(structured, "NEWTON_ITERATIONS", 1)
+    system = build_system(CANTILEVER, SprungWheel(2629.0, stiffness=1e9), Motion(50.8))
+    with pytest.raises(ConvergenceError, match="Newton"):
+        simulate(system, steps=1000)
+
+
+def test_wheel_at_rest_off_the_beam():
+    """Before entry (offset axle) the wheel rests on its spring at the static compression: nothing moves."""
+    wheel = SprungWheel(1000.0, "hertz", hertz_coefficient=1e11, offset=10.0)
+    system = build_system(OLSSON, [MovingForce(1e3), wheel], Motion(50.0))
+    r = simulate(system, steps=300)
+    before = r.wheel_position(1) < 0
+    assert before.sum() > 50
+    delta0 = (1000.0 * 9.81 / 1e11) ** (2 / 3)
+    # Mw g - C_H delta0^1.5 = 0 up to rounding: the wheel moves by rounding only (~1e-20 m)
+    assert np.all(np.abs(r.vehicle_displacement(1)[before]) < 1e-12 * delta0)
+    assert np.allclose(r.compression(1)[before], delta0, rtol=1e-14)
+    assert np.allclose(r.contact_force(1)[before], 1000.0 * 9.81, rtol=1e-12)
+
+
+def test_moving_mass_off_the_beam_carries_its_weight():
+    """After the exit the contact force is the wheel's weight (rigid ground), not a beam acceleration."""
+    r = simulate(build_system(CANTILEVER, MovingMass(2629.0), Motion(50.8, after_exit=0.02)), steps=200)
+    off = ~r.on_beam(0)
+    assert off.sum() > 10
+    assert np.allclose(r.contact_force(0)[off], 2629.0 * 9.81, rtol=1e-15)
+    assert np.all(r.wheel_acceleration(0)[off] == 0)
+
+
+def test_vehicle_with_a_damper_runs_dense():
+    """A tuned mass damper appended after a two-mass vehicle's body: a 1 mg damper changes nothing."""
+    system = build_system(OLSSON, TWO_MASS, Motion(60.0), modes=3)
+    damped = add_damper(system, mass=1e-6, frequency=30.0, damping_ratio=0.05, position=12.5)
+    bare = simulate(system, steps=200)
+    with_damper = simulate(damped, steps=200, solve="dense")
+    assert relative(with_damper.deflection(12.5), bare.deflection(12.5)) < 1e-8
+    assert relative(with_damper.vehicle_displacement(0), bare.vehicle_displacement(0)) < 1e-8
