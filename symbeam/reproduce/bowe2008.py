@@ -1,4 +1,4 @@
-"""Bowe & Mullarkey (2008), modal part: Table 1 and Figs. 5, 6, 7, 9 and 10 of the cantilever.
+"""Bowe & Mullarkey (2008), modal and finite element models: Table 1 and Figs. 5, 6, 7, 9, 10.
 
 C.J. Bowe, T.P. Mullarkey, "Unsprung wheel-beam interactions using modal and finite element
 models", Adv. Eng. Software 39 (2008). Akin & Mofid's cantilever (L = 7.62 m, E = 2.07e11 Pa,
@@ -10,19 +10,28 @@ x = L) and ``free-fixed`` (clamped at x = L, the wheel starts at the free end x 
 is a case file in ``studies/bowe2008/cases/`` (6 modes, 500 average-acceleration Newmark steps
 over the traversal L / c, as in the paper); the output is the free-end deflection.
 
+Two models, as in the paper: the modal one (Eq. 20, 6 cantilever modes, the case files) and
+the finite element one (Eq. 33): the same beam, wheel and motion on
+:class:`~symbeam.basis.fe.FiniteElementBasis` with :data:`FE_ELEMENTS` = 10 Hermite cubic
+elements, through the same coupling (``build_system(..., basis=...)``), same Newmark steps.
+
 :func:`reproduce` writes into ``out`` (SI units in every CSV header):
 
 - ``table1.md`` / ``table1.csv``: roots beta_n of cos b cosh b + 1 = 0 against (n - 1/2) pi,
   omega_n, and the residual of the equation at the paper's printed first root 1.875190.
-- ``fig5a`` ... ``fig10c`` (``.png`` and ``.csv`` of the plotted curves); Fig. 10 against c t / L.
-- ``comparison.md`` / ``comparison.csv``: each quantity the paper states beside ours.
-- ``convergence.md`` / ``convergence.csv`` / ``convergence.png`` (unless ``quick``): the
-  paper's 6-mode, 500-step answers against 6 to 48 modes and 500 to 8000 steps.
-- ``runs/<case>/response.csv`` and ``summary.json`` of each case, as ``symbeam run`` writes them.
+- ``fig5a`` ... ``fig10c`` (``.png`` and ``.csv`` of the plotted curves, modal and FE, the
+  columns named with the model; below each plot modal - FE); Fig. 10 against c t / L.
+- ``comparison.md`` / ``comparison.csv``: each quantity the paper states beside both models';
+  ``comparison_curves.csv``: per figure, max |modal - FE| of the plotted curve over its peak.
+- ``convergence.md`` / ``convergence.csv`` / ``convergence_summary.csv`` / ``convergence.png``
+  / ``convergence_elements.png`` (unless ``quick``): the paper's settings against 6 to 48
+  modes and 500 to 8000 steps, and 10 to 80 elements at 500 and 8000 steps (2000 steps at 80).
+- ``runs/<case>/response.csv`` and ``summary.json`` of each case (modal), as ``symbeam run``
+  writes them.
 
-Limits: modal basis only (the paper's finite element results and its sprung wheel are not
-reproduced here). The contact is rigid and permanent, so F < 0 intervals are where a real
-wheel would separate, not separations that were modelled.
+Limits: the paper's sprung wheel and Akin & Mofid's curves are not reproduced. The contact is
+rigid and permanent, so F < 0 intervals are where a real wheel would separate, not separations
+that were modelled.
 """
 
 from __future__ import annotations
@@ -37,18 +46,20 @@ from pathlib import Path
 
 import numpy as np
 
+from ..basis.fe import FiniteElementBasis
 from ..basis.modal import characteristic_roots
 from ..cases import Case, load_case
 from ..errors import InputError
 from ..export import write_csv, write_summary
 from ..integrate import simulate
 from ..response import Response
-from ..system import System
+from ..system import System, build_system
 
 __all__ = [
     "reproduce", "case_paths", "load_cases", "Runs", "QUANTITIES", "Quantity", "PAPER", "PRINTED_FIRST_ROOT",
-    "MODES_GRID", "STEPS_GRID", "table1", "static_free_end_deflection", "oscillation_envelope",
-    "evaluate", "convergence_grid",
+    "MODES_GRID", "STEPS_GRID", "FE_ELEMENTS", "ELEMENTS_GRID", "FE_STEPS_GRID", "FIGURE_CURVES", "table1",
+    "static_free_end_deflection", "free_end_deflection", "oscillation_envelope", "evaluate", "convergence_grid",
+    "figure_curves", "curve_differences",
 ]
 
 log = logging.getLogger("symbeam")
@@ -74,6 +85,12 @@ CASE_NAMES = ("fig5a", "fig5b", "fig6a_local", "fig6b_full", "fig9a_local", "fig
 MODES_GRID = (6, 12, 24, 48)
 STEPS_GRID = (500, 1000, 2000, 4000, 8000)
 
+#: the paper's finite element model: 10 Hermite cubic elements (its Eq. 33)
+FE_ELEMENTS = 10
+#: the finite element convergence study: elements at each step count, steps at each element count
+ELEMENTS_GRID = (10, 20, 40, 80)
+FE_STEPS_GRID = (500, 2000, 8000)
+
 
 # -- cases and runs ---------------------------------------------------------------------------
 def case_paths() -> dict[str, Path]:
@@ -97,9 +114,11 @@ class Runs:
 
     Cases that differ only in parameters of the system (here the speed) share one built
     system, and so one Newmark Function per step count: a system is built once per
-    (beam, vehicle model, modes) and each case runs it with its own parameter vector.
-    ``response(name)`` runs the case as its file says (6 modes, 500 steps); ``modes`` and
-    ``steps`` override them (the convergence study).
+    (beam, vehicle model, discretisation) and each case runs it with its own parameter
+    vector. ``response(name)`` runs the case as its file says (6 modes, 500 steps);
+    ``modes`` and ``steps`` override them (the convergence study), and ``elements`` runs
+    the same beam, vehicle and motion on :class:`~symbeam.basis.fe.FiniteElementBasis`
+    with that many Hermite elements instead of the modes (the paper's second model).
     """
 
     def __init__(self, cases: dict[str, Case]):
@@ -107,31 +126,44 @@ class Runs:
         self._systems: dict[tuple, System] = {}
         own = {name: case.build_system() for name, case in cases.items()}
         self._parameters = {name: (system.parameter_names, system.defaults) for name, system in own.items()}
-        self._responses: dict[tuple[str, int, int], Response] = {}
+        self._responses: dict[tuple[str, str, int, int], Response] = {}
 
     @staticmethod
-    def _signature(case: Case, modes: int) -> tuple:
+    def _signature(case: Case, model: str, size: int) -> tuple:
         """What fixes a built system's structure; everything else is in its parameter vector."""
         axles = tuple((type(a).__name__, getattr(a, "inertia", None), a.offset) for a in case.vehicle)
-        return (case.beam, axles, case.motion.after_exit, case.basis, modes)
+        return (case.beam, axles, case.motion.after_exit, model, size)
 
-    def system(self, name: str, modes: int | None = None) -> System:
-        """The built system of case ``name`` with ``modes`` modes (default: the case's)."""
+    @staticmethod
+    def _model(case: Case, modes: int | None, elements: int | None) -> tuple[str, int]:
+        if elements is not None:
+            if modes is not None:
+                raise InputError("modes, elements", (modes, elements), "one of them (a modal or an FE run)")
+            return "fe", int(elements)
+        return case.basis, case.modes if modes is None else int(modes)
+
+    def system(self, name: str, modes: int | None = None, elements: int | None = None) -> System:
+        """The built system of case ``name`` with ``modes`` modes (default: the case's), or ``elements`` elements."""
         case = self.cases[name]
-        modes = case.modes if modes is None else modes
-        key = self._signature(case, modes)
+        model, size = self._model(case, modes, elements)
+        key = self._signature(case, model, size)
         if key not in self._systems:
-            self._systems[key] = replace(case, modes=modes).build_system()
+            if model == "fe":
+                self._systems[key] = build_system(case.beam, case.vehicle, case.motion, gravity=case.gravity,
+                                                  basis=FiniteElementBasis(case.beam, size))
+            else:
+                self._systems[key] = replace(case, modes=size).build_system()
         return self._systems[key]
 
-    def response(self, name: str, modes: int | None = None, steps: int | None = None) -> Response:
-        """The response of case ``name`` (default: its own modes and steps)."""
+    def response(self, name: str, modes: int | None = None, steps: int | None = None,
+                 elements: int | None = None) -> Response:
+        """The response of case ``name`` (default: its own modes and steps; ``elements``: the FE model)."""
         case = self.cases[name]
-        modes = case.modes if modes is None else modes
+        model, size = self._model(case, modes, elements)
         steps = case.solver.steps if steps is None else steps
-        key = (name, modes, steps)
+        key = (name, model, size, steps)
         if key not in self._responses:
-            system = self.system(name, modes)
+            system = self.system(name, *((None, size) if model == "fe" else (size, None)))
             names, values = self._parameters[name]
             if system.parameter_names != names:  # pragma: no cover - would be a bug in _signature
                 raise RuntimeError(f"the shared system does not fit case {name}")
@@ -140,9 +172,10 @@ class Runs:
                                             beta=s.beta, gamma=s.gamma, rtol=s.rtol, atol=s.atol)
         return self._responses[key]
 
-    def forget(self, modes: int, steps: int) -> None:
+    def forget(self, modes: int | None, steps: int, elements: int | None = None) -> None:
         """Drop the cached responses of one discretisation (memory of the convergence study)."""
-        for key in [k for k in self._responses if k[1:] == (modes, steps)]:
+        model, size = ("fe", elements) if elements is not None else ("modal", modes)
+        for key in [k for k in self._responses if k[1:] == (model, size, steps)]:
             del self._responses[key]
 
 
@@ -150,6 +183,21 @@ class Runs:
 def free_end(case: Case) -> float:
     """x of the free end (m): the case's output point."""
     return case.points[0]
+
+
+def free_end_deflection(response: Response, case: Case) -> np.ndarray:
+    """v at the free end (m) at every sample, computed once per response.
+
+    Several quantities read the same curve; evaluating the field over thousands of samples
+    of a fine FE mesh is a noticeable part of the convergence study, so the curve is kept
+    in the response's instance dict (a private cache of this module, read-only use).
+    """
+    cache = response.__dict__.setdefault("_bowe2008_free_end", {})
+    x = free_end(case)
+    if x not in cache:
+        cache[x] = response.deflection(x)
+        cache[x].setflags(write=False)
+    return cache[x]
 
 
 def static_free_end_deflection(case: Case, weight: float, position) -> np.ndarray:
@@ -183,8 +231,7 @@ def oscillation_envelope(response: Response, case: Case, window: tuple[float, fl
     (:func:`static_free_end_deflection`), so what remains is the oscillation about the
     quasi-static curve.
     """
-    x = free_end(case)
-    v = response.deflection(x)
+    v = free_end_deflection(response, case)
     travel = response.wheel_position(0) / case.beam.length
     dynamic = v - static_free_end_deflection(case, _weight(case), response.wheel_position(0))
     sel = (travel >= window[0] - 1e-12) & (travel <= window[1] + 1e-12) & (np.arange(v.size) <= response.steps)
@@ -192,7 +239,7 @@ def oscillation_envelope(response: Response, case: Case, window: tuple[float, fl
 
 
 def _at_exit(response: Response, case: Case) -> float:
-    return float(response.deflection(free_end(case))[response.steps])
+    return float(free_end_deflection(response, case)[response.steps])
 
 
 def _force_ratio(response: Response, case: Case) -> np.ndarray:
@@ -227,12 +274,12 @@ def _ratio(r_num, r_den, c_num, c_den):
 
 
 def _peak_factor(r_full, r_local, c_full, c_local):
-    return float(np.max(np.abs(r_full.deflection(free_end(c_full))))
-                 / np.max(np.abs(r_local.deflection(free_end(c_local)))))
+    return float(np.max(np.abs(free_end_deflection(r_full, c_full)))
+                 / np.max(np.abs(free_end_deflection(r_local, c_local))))
 
 
 def _relative_difference(r_full, r_local, c_full, c_local):
-    v_full, v_local = r_full.deflection(free_end(c_full)), r_local.deflection(free_end(c_local))
+    v_full, v_local = free_end_deflection(r_full, c_full), free_end_deflection(r_local, c_local)
     return float(np.max(np.abs(v_full - v_local)) / np.max(np.abs(v_local)))
 
 
@@ -244,7 +291,7 @@ def _envelope_ratio(r, c):
 QUANTITIES: tuple[Quantity, ...] = (
     _q("5a_end", "Fig. 5a free-end deflection at T", "m", ["fig5a"], _at_exit),
     _q("5b_min", "Fig. 5b least free-end deflection", "m", ["fig5b"],
-       lambda r, c: float(r.deflection(free_end(c)).min())),
+       lambda r, c: float(free_end_deflection(r, c).min())),
     _q("6a_end", "Fig. 6a (local) free-end deflection at T", "m", ["fig6a_local"], _at_exit),
     _q("6b_end", "Fig. 6b (full) free-end deflection at T", "m", ["fig6b_full"], _at_exit),
     _q("ratio_6", "fixed-free local / full free-end deflection at t = 0.15 s", "-",
@@ -275,10 +322,14 @@ QUANTITIES: tuple[Quantity, ...] = (
 _BY_KEY = {q.key: q for q in QUANTITIES}
 
 
-def evaluate(runs: Runs, key: str, modes: int | None = None, steps: int | None = None) -> float:
-    """The value of quantity ``key`` at one discretisation (default: the case files', 6 modes, 500 steps)."""
+def evaluate(runs: Runs, key: str, modes: int | None = None, steps: int | None = None,
+             elements: int | None = None) -> float:
+    """The value of quantity ``key`` at one discretisation (default: the case files', 6 modes, 500 steps).
+
+    ``elements``: the finite element model with that many elements instead of the modes.
+    """
     q = _BY_KEY[key]
-    responses = [runs.response(name, modes, steps) for name in q.cases]
+    responses = [runs.response(name, modes, steps, elements) for name in q.cases]
     return float(q.measure(*responses, *(runs.cases[name] for name in q.cases)))
 
 
@@ -360,117 +411,162 @@ def _write_table1(runs: Runs, out: Path) -> list[Path]:
 
 
 # -- figures ----------------------------------------------------------------------------------
-_PAPER_STYLE = {"color": "0.55", "lw": 1.0, "ls": "--"}
-_STATIC_STYLE = {"color": "0.35", "lw": 0.9, "ls": ":"}
+#: line styles: the modal curve solid, the FE curve dashed on top of it (so agreement shows as a
+#: dashed line inside a solid one); the main curve in colour, a curve for comparison in grey
+_STYLES = {
+    ("main", "modal"): {"color": "C0", "lw": 2.0, "alpha": 0.8},
+    ("main", "fe"): {"color": "C3", "lw": 1.2, "ls": (0, (5, 3))},
+    ("reference", "modal"): {"color": "0.6", "lw": 1.6},
+    ("reference", "fe"): {"color": "0.15", "lw": 1.0, "ls": (0, (1.5, 2))},
+    ("local", "modal"): {"color": "C1", "lw": 2.0, "alpha": 0.8},
+    ("local", "fe"): {"color": "C4", "lw": 1.2, "ls": (0, (5, 3))},
+}
+_STATIC_STYLE = {"color": "0.35", "lw": 0.9, "ls": "-."}
 
 
-def _label(case: Case, response: Response) -> str:
+def _model_label(model: str, case: Case) -> str:
+    """'modal, 6 modes' or 'FE, 10 elements' (the legend's and the CSV's name of a model)."""
+    return f"modal, {case.modes} modes" if model == "modal" else f"FE, {FE_ELEMENTS} elements"
+
+
+def _model_response(runs: Runs, name: str, model: str) -> Response:
+    return runs.response(name) if model == "modal" else runs.response(name, elements=FE_ELEMENTS)
+
+
+def _kind(case: Case) -> str:
     axle = case.vehicle[0]
-    kind = "moving load" if not axle.has_inertia else f"moving mass, {axle.inertia}"
-    return f"{kind} ({case.modes} modes, {response.steps} steps)"
+    return "moving load" if not axle.has_inertia else f"moving mass, {axle.inertia}"
 
 
-def _deflection_columns(response: Response, case: Case, name: str) -> dict[str, np.ndarray]:
-    return {f"{name} free-end deflection x={case.point_labels[0]} [m]": response.deflection(free_end(case))}
+def _deflection_column(case: Case, name: str, model: str) -> str:
+    return f"{_model_label(model, case)}: {name} free-end deflection x={case.point_labels[0]} [m]"
 
 
-def _figure_time(runs: Runs, out: Path, stem: str, title: str, main: str, reference: str | None = None,
-                 static: bool = False) -> list[Path]:
-    """A free-end deflection figure against time: ``main`` solid, ``reference`` dashed grey."""
-    from ..plots import plot_deflection, save_figure
-    case, resp = runs.cases[main], runs.response(main)
-    x = free_end(case)
-    ax = plot_deflection(resp, x, label=_label(case, resp), color="C0", lw=1.6)
-    columns = {"time [s]": resp.time, "wheel position [m]": resp.wheel_position(0)}
-    columns.update(_deflection_columns(resp, case, main))
-    if reference is not None:
-        rcase, rresp = runs.cases[reference], runs.response(reference)
-        plot_deflection(rresp, x, ax=ax, label=_label(rcase, rresp) + ", for comparison", **_PAPER_STYLE)
-        columns.update(_deflection_columns(rresp, rcase, reference))
-    if static:
-        v_static = static_free_end_deflection(case, _weight(case), resp.wheel_position(0))
-        ax.plot(resp.time, 1e3 * v_static, label="static, load at X(t) (closed form)", **_STATIC_STYLE)
-        columns[f"static free-end deflection x={case.point_labels[0]} [m]"] = v_static
-    ax.set_ylabel(f"free-end deflection v(x = {case.point_labels[0]} m) [mm]")
-    save_figure(ax, out / f"{stem}.png", title=title)
-    return [out / f"{stem}.png", _write_columns(out / f"{stem}.csv", columns)]
-
-
-def _figure_contact(runs: Runs, out: Path) -> list[Path]:
-    from ..plots import plot_contact_force, save_figure
-    case, resp = runs.cases["fig6b_full"], runs.response("fig6b_full")
-    ax = plot_contact_force(resp, 0, label="F / (Mw g), full model (6 modes, 500 steps)", color="C0", lw=1.6)
-    intervals = resp.contact_loss(0)
-    for k, (t0, t1) in enumerate(intervals):
-        ax.axvspan(t0, t1, color="C3", alpha=0.18, lw=0,
-                   label="F < 0 (a real wheel would separate)" if k == 0 else None)
-    for k, t in enumerate((PAPER["loss_start"], PAPER["loss_end"])):
-        ax.axvline(t, color="k", ls=":", lw=1.0, label="paper: F < 0 from 0.085 to 0.099 s" if k == 0 else None)
-    ax.set_xlim(0, resp.exit_time)
-    save_figure(ax, out / "fig7.png", title="Fig. 7: fixed-free, moving mass 2629 kg at 50.8 m/s, contact force")
-    on = resp.on_beam(0)
-    f = resp.contact_force(0)
-    columns = {"time [s]": resp.time[on], "wheel position [m]": resp.wheel_position(0)[on],
-               "contact force [N]": f[on], "contact force ratio F/(Mw g) [-]": f[on] / _weight(case)}
-    paths = [out / "fig7.png", _write_columns(out / "fig7.csv", columns)]
-    paths.append(_write_rows(out / "fig7_contact_loss.csv", ["t_start [s]", "t_end [s]"],
-                             [[repr(a), repr(b)] for a, b in intervals]))
-    return paths
-
-
-def _figure_dimensionless(runs: Runs, out: Path, stem: str, title: str, local: str, full: str) -> list[Path]:
-    """Local vs full free-end deflection against c t / L."""
-    from ..plots import save_figure
-    ax = _new_axes()
-    columns: dict[str, np.ndarray] = {}
-    for name, style in ((full, {"color": "C0", "lw": 1.5}), (local, {"color": "C1", "lw": 1.2, "ls": "--"})):
-        case, resp = runs.cases[name], runs.response(name)
-        s = resp.time * case.motion.speed / case.beam.length
-        v = resp.deflection(free_end(case))
-        ax.plot(s, 1e3 * v, label=_label(case, resp), **style)
-        if not columns:
-            columns["time [s]"] = resp.time
-            columns["dimensionless time c t/L [-]"] = s
-        columns.update(_deflection_columns(resp, case, name))
-    case = runs.cases[full]
-    ax.axhline(0.0, color="0.7", lw=0.6)
-    ax.grid(True, lw=0.3)
-    ax.set_xlabel("dimensionless time c t / L [-]")
-    ax.set_ylabel(f"free-end deflection v(x = {case.point_labels[0]} m) [mm]")
-    ax.set_xlim(0, 1)
-    save_figure(ax, out / f"{stem}.png", title=title)
-    return [out / f"{stem}.png", _write_columns(out / f"{stem}.csv", columns)]
-
-
-def _new_axes():
+def _two_panels():
+    """(top, bottom) axes: the curves, and modal - FE below them."""
     import matplotlib
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
-    _, ax = plt.subplots(figsize=(7, 4.2), layout="constrained")
-    return ax
+    _, (top, bottom) = plt.subplots(2, 1, figsize=(7.5, 5.6), sharex=True, layout="constrained",
+                                    gridspec_kw={"height_ratios": [3, 1.15]})
+    for ax in (top, bottom):
+        ax.grid(True, lw=0.3)
+        ax.axhline(0.0, color="0.7", lw=0.6)
+    return top, bottom
+
+
+def _finish(top, bottom, path: Path, title: str, xlabel: str, difference_unit: str) -> Path:
+    import matplotlib.pyplot as plt
+    top.set_title(title, fontsize=10)
+    top.legend(fontsize=7.5)
+    bottom.set_xlabel(xlabel)
+    bottom.set_ylabel(f"modal - FE {difference_unit}", fontsize=8)
+    if bottom.get_legend_handles_labels()[0]:
+        bottom.legend(fontsize=7)
+    top.figure.savefig(path, dpi=130)
+    plt.close(top.figure)
+    return path
+
+
+def _deflection_figure(runs: Runs, out: Path, stem: str, title: str, curves: list[tuple[str, str]],
+                       static: str | None = None, dimensionless: bool = False) -> list[Path]:
+    """Free-end deflection of each (case, role) in ``curves``, modal and FE, against t or c t / L.
+
+    Below: modal - FE of each curve. ``static``: a case whose closed-form static curve is added.
+    """
+    top, bottom = _two_panels()
+    first = runs.cases[curves[0][0]]
+    base = runs.response(curves[0][0])
+    axis = base.time * first.motion.speed / first.beam.length if dimensionless else base.time
+    columns: dict[str, np.ndarray] = {"time [s]": base.time}
+    if dimensionless:
+        columns["dimensionless time c t/L [-]"] = axis
+    else:
+        columns["wheel position [m]"] = base.wheel_position(0)
+    for name, role in curves:
+        case = runs.cases[name]
+        values = {}
+        for model in ("modal", "fe"):
+            resp = _model_response(runs, name, model)
+            if resp.time.shape != base.time.shape:  # pragma: no cover - every case has 500 steps, no free vibration
+                raise RuntimeError(f"case {name}: time grids differ")
+            values[model] = free_end_deflection(resp, case)
+            suffix = ", for comparison" if role == "reference" else ""
+            top.plot(axis, 1e3 * values[model], label=f"{_kind(case)}: {_model_label(model, case)}{suffix}",
+                     **_STYLES[(role, model)])
+            columns[_deflection_column(case, name, model)] = values[model]
+        style = dict(_STYLES[(role, "modal")], lw=1.0, alpha=1.0)
+        bottom.plot(axis, 1e3 * (values["modal"] - values["fe"]), label=_kind(case), **style)
+    if static is not None:
+        case = runs.cases[static]
+        v_static = static_free_end_deflection(case, _weight(case), base.wheel_position(0))
+        top.plot(axis, 1e3 * v_static, label="static, load at X(t) (closed form)", **_STATIC_STYLE)
+        columns[f"static free-end deflection x={case.point_labels[0]} [m]"] = v_static
+    top.set_ylabel(f"free-end deflection v(x = {first.point_labels[0]} m) [mm]")
+    if dimensionless:
+        top.set_xlim(0, 1)
+    title += f"\n{base.steps} Newmark steps; modal (solid) and finite elements (dashed)"
+    xlabel = "dimensionless time c t / L [-]" if dimensionless else "time t [s]"
+    png = _finish(top, bottom, out / f"{stem}.png", title, xlabel, "[mm]")
+    return [png, _write_columns(out / f"{stem}.csv", columns)]
+
+
+def _figure_contact(runs: Runs, out: Path) -> list[Path]:
+    """Fig. 7: F / (Mw g) of the fixed-free full model, modal and FE, with their F < 0 intervals."""
+    name = "fig6b_full"
+    case = runs.cases[name]
+    top, bottom = _two_panels()
+    columns: dict[str, np.ndarray] = {}
+    ratios, interval_rows = {}, []
+    shade = {"modal": {"color": "C0", "alpha": 0.16, "lw": 0},
+             "fe": {"facecolor": "none", "edgecolor": "C3", "hatch": "////", "lw": 0, "alpha": 0.6}}
+    for model in ("modal", "fe"):
+        resp = _model_response(runs, name, model)
+        on = resp.on_beam(0)
+        ratio = resp.contact_force(0)[on] / _weight(case)
+        ratios[model] = ratio
+        label = _model_label(model, case)
+        top.plot(resp.time[on], ratio, label=f"F / (Mw g), full model: {label}", **_STYLES[("main", model)])
+        for k, (t0, t1) in enumerate(resp.contact_loss(0)):
+            top.axvspan(t0, t1, label=f"F < 0, {label}" if k == 0 else None, **shade[model])
+            interval_rows.append([label, repr(t0), repr(t1)])
+        if not columns:
+            columns = {"time [s]": resp.time[on], "wheel position [m]": resp.wheel_position(0)[on]}
+        columns[f"{label}: contact force [N]"] = resp.contact_force(0)[on]
+        columns[f"{label}: contact force ratio F/(Mw g) [-]"] = ratio
+    for k, t in enumerate((PAPER["loss_start"], PAPER["loss_end"])):
+        top.axvline(t, color="k", ls=":", lw=1.0, label="paper: F < 0 from 0.085 to 0.099 s" if k == 0 else None)
+    bottom.plot(columns["time [s]"], ratios["modal"] - ratios["fe"], color="C0", lw=1.0)
+    top.set_ylabel("contact force F / (Mw g) [-]")
+    top.set_xlim(0, float(columns["time [s]"][-1]))
+    title = ("Fig. 7: fixed-free, moving mass 2629 kg at 50.8 m/s, contact force\n"
+             "500 Newmark steps; modal solid, FE dashed; shaded: F < 0 (a real wheel would separate)")
+    png = _finish(top, bottom, out / "fig7.png", title, "time t [s]", "[-]")
+    paths = [png, _write_columns(out / "fig7.csv", columns)]
+    paths.append(_write_rows(out / "fig7_contact_loss.csv", ["model", "t_start [s]", "t_end [s]"], interval_rows))
+    return paths
 
 
 def _figures(runs: Runs, out: Path) -> list[Path]:
     paths = []
-    paths += _figure_time(runs, out, "fig5a", "Fig. 5a: fixed-free, moving load 25.79 kN at 50.8 m/s", "fig5a",
-                          static=True)
-    paths += _figure_time(runs, out, "fig5b", "Fig. 5b: free-fixed, moving load 25.79 kN at 50.8 m/s", "fig5b",
-                          static=True)
-    paths += _figure_time(runs, out, "fig6a", "Fig. 6a: fixed-free, moving mass 2629 kg at 50.8 m/s, local only",
-                          "fig6a_local", reference="fig5a")
-    paths += _figure_time(runs, out, "fig6b", "Fig. 6b: fixed-free, moving mass 2629 kg at 50.8 m/s, full",
-                          "fig6b_full", reference="fig6a_local")
+    paths += _deflection_figure(runs, out, "fig5a", "Fig. 5a: fixed-free, moving load 25.79 kN at 50.8 m/s",
+                                [("fig5a", "main")], static="fig5a")
+    paths += _deflection_figure(runs, out, "fig5b", "Fig. 5b: free-fixed, moving load 25.79 kN at 50.8 m/s",
+                                [("fig5b", "main")], static="fig5b")
+    paths += _deflection_figure(runs, out, "fig6a", "Fig. 6a: fixed-free, moving mass 2629 kg at 50.8 m/s, local only",
+                                [("fig6a_local", "main"), ("fig5a", "reference")])
+    paths += _deflection_figure(runs, out, "fig6b", "Fig. 6b: fixed-free, moving mass 2629 kg at 50.8 m/s, full",
+                                [("fig6b_full", "main"), ("fig6a_local", "reference")])
     paths += _figure_contact(runs, out)
-    paths += _figure_time(runs, out, "fig9a", "Fig. 9a: free-fixed, moving mass 2629 kg at 50.8 m/s, local only",
-                          "fig9a_local", reference="fig5b")
-    paths += _figure_time(runs, out, "fig9b", "Fig. 9b: free-fixed, moving mass 2629 kg at 50.8 m/s, full",
-                          "fig9b_full", reference="fig9a_local")
-    paths += _figure_dimensionless(runs, out, "fig10a", "Fig. 10a: free-fixed, moving mass at 27.78 m/s",
-                                   "fig10a_local", "fig10a_full")
-    paths += _figure_dimensionless(runs, out, "fig10b", "Fig. 10b: fixed-free, moving mass at 1 m/s",
-                                   "fig10b_local", "fig10b_full")
-    paths += _figure_dimensionless(runs, out, "fig10c", "Fig. 10c: free-fixed, moving mass at 1 m/s",
-                                   "fig10c_local", "fig10c_full")
+    paths += _deflection_figure(runs, out, "fig9a", "Fig. 9a: free-fixed, moving mass 2629 kg at 50.8 m/s, local only",
+                                [("fig9a_local", "main"), ("fig5b", "reference")])
+    paths += _deflection_figure(runs, out, "fig9b", "Fig. 9b: free-fixed, moving mass 2629 kg at 50.8 m/s, full",
+                                [("fig9b_full", "main"), ("fig9a_local", "reference")])
+    for stem, title, local, full in (
+            ("fig10a", "Fig. 10a: free-fixed, moving mass at 27.78 m/s", "fig10a_local", "fig10a_full"),
+            ("fig10b", "Fig. 10b: fixed-free, moving mass at 1 m/s", "fig10b_local", "fig10b_full"),
+            ("fig10c", "Fig. 10c: free-fixed, moving mass at 1 m/s", "fig10c_local", "fig10c_full")):
+        paths += _deflection_figure(runs, out, stem, title, [(full, "main"), (local, "local")], dimensionless=True)
     return paths
 
 
@@ -486,18 +582,75 @@ def _case_outputs(runs: Runs, out: Path) -> list[Path]:
 
 
 # -- comparison -------------------------------------------------------------------------------
-def _comparison_rows(runs: Runs, converged: dict[str, float] | None) -> list[list[str]]:
-    """[quantity, paper, ours (6 modes, 500 steps), difference, ours converged, note]."""
-    v = {q.key: evaluate(runs, q.key) for q in QUANTITIES}
-    conv = converged or {}
-    omega1 = float(runs.system("fig5a").natural_frequencies()[0])
-    beta1 = float(characteristic_roots("fixed-free", 1)[0])
-    resp7 = runs.response("fig6b_full")
-    intervals = resp7.contact_loss(0)
-    f0 = float(_force_ratio(resp7, runs.cases["fig6b_full"])[0])
+#: the plotted curve of each figure compared between the models: (figure, case, kind), kind
+#: "deflection" (free-end deflection, m) or "contact" (F / (Mw g) on the beam, -)
+FIGURE_CURVES: tuple[tuple[str, str, str], ...] = (
+    ("5a", "fig5a", "deflection"), ("5b", "fig5b", "deflection"), ("6a", "fig6a_local", "deflection"),
+    ("6b", "fig6b_full", "deflection"), ("7", "fig6b_full", "contact"), ("9a", "fig9a_local", "deflection"),
+    ("9b", "fig9b_full", "deflection"), ("10a", "fig10a_full", "deflection"), ("10a", "fig10a_local", "deflection"),
+    ("10b", "fig10b_full", "deflection"), ("10b", "fig10b_local", "deflection"),
+    ("10c", "fig10c_full", "deflection"), ("10c", "fig10c_local", "deflection"),
+)
 
-    def c(key, digits=4):
-        return _fmt(conv.get(key), digits) if conv else "(quick run: see convergence.md)"
+
+def figure_curves(runs: Runs, modes: int | None = None, steps: int | None = None,
+                  elements: int | None = None) -> dict[tuple[str, str], np.ndarray]:
+    """The plotted curve of every figure at one discretisation: (case, kind) -> values."""
+    out = {}
+    for _, name, kind in FIGURE_CURVES:
+        case, resp = runs.cases[name], runs.response(name, modes, steps, elements)
+        out[(name, kind)] = free_end_deflection(resp, case) if kind == "deflection" else _force_ratio(resp, case)
+    return out
+
+
+def curve_differences(modal: dict, fe: dict) -> list[dict]:
+    """Per figure curve: its peak max |modal| and max |modal - FE| (same time grid), and their ratio."""
+    rows = []
+    for figure, name, kind in FIGURE_CURVES:
+        a, b = modal[(name, kind)], fe[(name, kind)]
+        if a.shape != b.shape:  # pragma: no cover - both models run on one grid
+            raise RuntimeError(f"{name}: the modal and FE curves have different time grids")
+        peak, difference = float(np.max(np.abs(a))), float(np.max(np.abs(a - b)))
+        rows.append({"figure": figure, "case": name, "kind": kind, "peak": peak, "difference": difference,
+                     "relative": difference / peak})
+    return rows
+
+
+def _stated(runs: Runs, model: str) -> dict:
+    """The paper's stated quantities for one model at its setting (6 modes or 10 elements, 500 steps)."""
+    disc = {} if model == "modal" else {"elements": FE_ELEMENTS}
+    v: dict = {q.key: evaluate(runs, q.key, **disc) for q in QUANTITIES}
+    case = runs.cases["fig5a"]
+    v["omega_1"] = float(runs.system("fig5a", **disc).natural_frequencies()[0])
+    v["beta_1"] = (float(characteristic_roots("fixed-free", 1)[0]) if model == "modal"
+                   else _beta_of(v["omega_1"], case))
+    resp7 = runs.response("fig6b_full", **disc)
+    v["intervals"] = resp7.contact_loss(0)
+    v["f0"] = float(_force_ratio(resp7, runs.cases["fig6b_full"])[0])
+    return v
+
+
+def _beta_of(omega: float, case: Case) -> float:
+    """beta = L (omega^2 m / EI)^(1/4): the root a frequency stands for (-)."""
+    beam = case.beam
+    return beam.length * (omega**2 * beam.mass_per_length / beam.flexural_rigidity) ** 0.25
+
+
+def _comparison_rows(runs: Runs, converged: dict[str, float] | None,
+                     fe_converged: dict[str, float] | None) -> list[list[str]]:
+    """[quantity, paper, modal, FE, modal - paper, FE - paper, modal converged, FE converged, note]."""
+    modal, fe = _stated(runs, "modal"), _stated(runs, "fe")
+    case5 = runs.cases["fig5a"]
+    omega_fine = float(runs.system("fig5a", elements=ELEMENTS_GRID[-1]).natural_frequencies()[0])
+    conv = {"modal": dict(converged or {}), "fe": dict(fe_converged or {})}
+    conv["modal"].update(omega_1=modal["omega_1"], beta_1=modal["beta_1"])
+    conv["fe"].update(omega_1=omega_fine, beta_1=_beta_of(omega_fine, case5))
+    quick = converged is None
+
+    def c(model, key, digits=4):
+        if quick and key not in ("omega_1", "beta_1"):
+            return "(quick run: see convergence.md)"
+        return _fmt(conv[model].get(key), digits)
 
     def pct(ours, paper):
         return f"{ours - paper:+.3g} ({100 * (ours - paper) / abs(paper):+.2g} %)"
@@ -510,54 +663,92 @@ def _comparison_rows(runs: Runs, converged: dict[str, float] | None) -> list[lis
         edge = high if value > high else low
         return f"{value - edge:+.4f} m outside the range"
 
-    rows = [
-        ["omega_1 [rad/s]", f"{PAPER['omega_1']}", f"{omega1:.4f}", pct(omega1, PAPER["omega_1"]), f"{omega1:.4f}",
-         "exact for the modal model (no discretisation)"],
-        ["first root beta_1 [-]", f"{PRINTED_FIRST_ROOT:.6f}", f"{beta1:.10f}", pct(beta1, PRINTED_FIRST_ROOT),
-         f"{beta1:.10f}", f"printed root is a misprint: residual {_residual(PRINTED_FIRST_ROOT):.1e} vs "
-                          f"{_residual(beta1):.1e}"],
-        ["Fig. 5a free-end deflection at T (its extreme) [m]", "roughly -0.4 to -0.5", f"{v['5a_end']:.4f}",
-         in_range(v["5a_end"]), c("5a_end"),
-         f"static tip deflection P L^3 / (3 EI) = "
-         f"{float(static_free_end_deflection(runs.cases['fig5a'], _weight(runs.cases['fig5a']), 7.62)):.4f} m"],
-        ["Fig. 5b least free-end deflection [m]", "roughly -0.4 to -0.5", f"{v['5b_min']:.4f}",
-         in_range(v["5b_min"]), c("5b_min"), "sudden load at the free end at t = 0"],
-        ["local / full free-end deflection at t = 0.15 s, fixed-free [-]", "about 4", f"{v['ratio_6']:.3f}",
-         pct(v["ratio_6"], PAPER["ratio_6"]), c("ratio_6"),
-         f"local {v['6a_end']:.4f} m, full {v['6b_end']:.4f} m; the local model converges slowly in modes"],
-        ["F / (Mw g) at t = 0 [-]", "1", f"{f0:.4f}", f"{f0 - 1:+.1e}", f"{f0:.4f}", "wheel at the clamp"],
-        ["F < 0 from (first interval) [s]", f"{PAPER['loss_start']}", f"{v['loss_start']:.4f}",
-         pct(v["loss_start"], PAPER["loss_start"]), c("loss_start"), "see 'Differences'"],
-        ["F < 0 until (first interval) [s]", f"{PAPER['loss_end']}", f"{v['loss_end']:.4f}",
-         pct(v["loss_end"], PAPER["loss_end"]), c("loss_end"), ""],
-        ["all F < 0 intervals, fixed-free full [s]", "0.085-0.099 (only one stated)",
-         ", ".join(f"{a:.4f}-{b:.4f}" for a, b in intervals), f"{len(intervals)} intervals",
-         (f"{c('loss_start')}-{c('loss_end')}, {c('loss2_start')}-{c('loss2_end')}" if conv else c("loss2_start")),
-         "the paper's text names the first only"],
-        ["least F / (Mw g), fixed-free full [-]", "(not stated)", f"{v['7_min_force']:.3f}", "-", c("7_min_force"),
-         "converges"],
-        ["free-fixed full / local free-end deflection at t = 0.15 s [-]", "about 4", f"{v['ratio_9']:.3f}",
-         pct(v["ratio_9"], PAPER["ratio_9"]), c("ratio_9"),
-         f"full {v['9b_end']:.4f} m, local {v['9a_end']:.4f} m: on this beam the full model deflects more"],
-        ["least F / (Mw g), free-fixed full [-]", "(not stated)", f"{v['9b_min_force']:.1f}", "-",
-         c("9b_min_force"), "grows without bound with refinement (wheel running into the clamp)"],
-        ["Fig. 10a, 27.78 m/s free-fixed: peak |v| full / local [-]", "about 3", f"{v['factor_10a']:.3f}",
-         pct(v["factor_10a"], PAPER["factor_10a"]), c("factor_10a"), ""],
-        ["Fig. 10b, 1 m/s fixed-free: max |v_full - v_local| / max |v_local| [-]", "no significant difference",
-         f"{v['difference_10b']:.4f}", f"{100 * v['difference_10b']:.2f} % of the peak", c("difference_10b"),
-         "agrees"],
-        ["Fig. 10c, 1 m/s free-fixed, local: envelope last / first third [-]", "decreasing amplitude",
-         f"{v['envelope_10c_local']:.3f}", "decreasing" if v["envelope_10c_local"] < 1 else "NOT decreasing",
-         c("envelope_10c_local"), "|v - v_static| over c t / L in [0, 1/3] and [2/3, 1]"],
-        ["Fig. 10c, 1 m/s free-fixed, full: envelope last / first third [-]", "increasing amplitude",
-         f"{v['envelope_10c_full']:.3f}", "increasing" if v["envelope_10c_full"] > 1 else "NOT increasing",
-         c("envelope_10c_full"), ""],
+    def intervals(v):
+        return ", ".join(f"{a:.4f}-{b:.4f}" for a, b in v["intervals"])
+
+    def conv_intervals(model):
+        if quick:
+            return c(model, "loss2_start")
+        return f"{c(model, 'loss_start')}-{c(model, 'loss_end')}, {c(model, 'loss2_start')}-{c(model, 'loss2_end')}"
+
+    static_tip = float(static_free_end_deflection(case5, _weight(case5), case5.beam.length))
+    # (label, paper, value -> text, value -> difference text, converged key or (model -> text), note)
+    specs = [
+        ("omega_1 [rad/s]", f"{PAPER['omega_1']}", lambda v: f"{v['omega_1']:.4f}",
+         lambda v: pct(v["omega_1"], PAPER["omega_1"]), "omega_1",
+         f"modal: exact; FE: {FE_ELEMENTS} elements (converged column: {ELEMENTS_GRID[-1]} elements)"),
+        ("first root beta_1 [-]", f"{PRINTED_FIRST_ROOT:.6f}", lambda v: f"{v['beta_1']:.10f}",
+         lambda v: pct(v["beta_1"], PRINTED_FIRST_ROOT), "beta_1",
+         f"printed root is a misprint: residual {_residual(PRINTED_FIRST_ROOT):.1e} vs "
+         f"{_residual(modal['beta_1']):.1e}; FE: L (omega_1^2 m / EI)^(1/4)"),
+        ("Fig. 5a free-end deflection at T (its extreme) [m]", "roughly -0.4 to -0.5",
+         lambda v: f"{v['5a_end']:.4f}", lambda v: in_range(v["5a_end"]), "5a_end",
+         f"static tip deflection P L^3 / (3 EI) = {static_tip:.4f} m"),
+        ("Fig. 5b least free-end deflection [m]", "roughly -0.4 to -0.5", lambda v: f"{v['5b_min']:.4f}",
+         lambda v: in_range(v["5b_min"]), "5b_min", "sudden load at the free end at t = 0"),
+        ("local / full free-end deflection at t = 0.15 s, fixed-free [-]", "about 4",
+         lambda v: f"{v['ratio_6']:.3f}", lambda v: pct(v["ratio_6"], PAPER["ratio_6"]), "ratio_6",
+         f"modal: local {modal['6a_end']:.4f} m, full {modal['6b_end']:.4f} m; FE: local {fe['6a_end']:.4f} m, "
+         f"full {fe['6b_end']:.4f} m; the local model converges slowly"),
+        ("F / (Mw g) at t = 0 [-]", "1", lambda v: f"{v['f0']:.4f}", lambda v: f"{v['f0'] - 1:+.1e}",
+         lambda model: f"{(modal if model == 'modal' else fe)['f0']:.4f}", "wheel at the clamp"),
+        ("F < 0 from (first interval) [s]", f"{PAPER['loss_start']}", lambda v: f"{v['loss_start']:.4f}",
+         lambda v: pct(v["loss_start"], PAPER["loss_start"]), "loss_start", "see 'Differences'"),
+        ("F < 0 until (first interval) [s]", f"{PAPER['loss_end']}", lambda v: f"{v['loss_end']:.4f}",
+         lambda v: pct(v["loss_end"], PAPER["loss_end"]), "loss_end", ""),
+        ("all F < 0 intervals, fixed-free full [s]", "0.085-0.099 (only one stated)", intervals,
+         lambda v: f"{len(v['intervals'])} intervals", conv_intervals, "the paper's text names the first only"),
+        ("least F / (Mw g), fixed-free full [-]", "(not stated)", lambda v: f"{v['7_min_force']:.3f}",
+         lambda v: "-", "7_min_force", "converges"),
+        ("free-fixed full / local free-end deflection at t = 0.15 s [-]", "about 4",
+         lambda v: f"{v['ratio_9']:.3f}", lambda v: pct(v["ratio_9"], PAPER["ratio_9"]), "ratio_9",
+         f"modal: full {modal['9b_end']:.4f} m, local {modal['9a_end']:.4f} m; FE: full {fe['9b_end']:.4f} m, "
+         f"local {fe['9a_end']:.4f} m: on this beam the full model deflects more"),
+        ("least F / (Mw g), free-fixed full [-]", "(not stated)", lambda v: f"{v['9b_min_force']:.1f}",
+         lambda v: "-", "9b_min_force", "grows without bound with refinement (wheel running into the clamp)"),
+        ("Fig. 10a, 27.78 m/s free-fixed: peak |v| full / local [-]", "about 3", lambda v: f"{v['factor_10a']:.3f}",
+         lambda v: pct(v["factor_10a"], PAPER["factor_10a"]), "factor_10a", ""),
+        ("Fig. 10b, 1 m/s fixed-free: max |v_full - v_local| / max |v_local| [-]", "no significant difference",
+         lambda v: f"{v['difference_10b']:.4f}", lambda v: f"{100 * v['difference_10b']:.2f} % of the peak",
+         "difference_10b", "agrees"),
+        ("Fig. 10c, 1 m/s free-fixed, local: envelope last / first third [-]", "decreasing amplitude",
+         lambda v: f"{v['envelope_10c_local']:.3f}",
+         lambda v: "decreasing" if v["envelope_10c_local"] < 1 else "NOT decreasing", "envelope_10c_local",
+         "|v - v_static| over c t / L in [0, 1/3] and [2/3, 1]"),
+        ("Fig. 10c, 1 m/s free-fixed, full: envelope last / first third [-]", "increasing amplitude",
+         lambda v: f"{v['envelope_10c_full']:.3f}",
+         lambda v: "increasing" if v["envelope_10c_full"] > 1 else "NOT increasing", "envelope_10c_full", ""),
     ]
+    rows = []
+    for label, paper, value, difference, key, note in specs:
+        converged_text = [key(m) if callable(key) else c(m, key) for m in ("modal", "fe")]
+        rows.append([label, paper, value(modal), value(fe), difference(modal), difference(fe), *converged_text, note])
     return rows
 
 
-_COMPARISON_HEADER = ["quantity", "paper", "ours (6 modes, 500 steps)", "ours - paper", "ours converged",
-                      "note"]
+_COMPARISON_HEADER = ["quantity", "paper", f"modal ({MODES_GRID[0]} modes, 500 steps)",
+                      f"FE ({FE_ELEMENTS} elements, 500 steps)", "modal - paper", "FE - paper",
+                      f"modal converged ({MODES_GRID[-1]} modes, {STEPS_GRID[-1]} steps)",
+                      f"FE converged ({ELEMENTS_GRID[-1]} elements, {FE_STEPS_GRID[-1]} steps)", "note"]
+
+_CURVE_HEADER = ["figure", "case", "plotted quantity", "unit", "peak max |modal|",
+                 f"max |modal - FE| ({MODES_GRID[0]} modes vs {FE_ELEMENTS} elements, 500 steps)",
+                 "relative to the peak",
+                 f"relative, converged ({MODES_GRID[-1]} modes vs {ELEMENTS_GRID[-1]} elements, "
+                 f"{STEPS_GRID[-1]} steps)"]
+
+
+def _curve_rows(runs: Runs, study: dict | None) -> tuple[list[list[str]], list[dict], list[dict] | None]:
+    paper = curve_differences(figure_curves(runs), figure_curves(runs, elements=FE_ELEMENTS))
+    fine = curve_differences(study["curves"]["modal"], study["curves"]["fe"]) if study else None
+    rows = []
+    for k, r in enumerate(paper):
+        deflection = r["kind"] == "deflection"
+        rows.append([r["figure"], r["case"], "free-end deflection" if deflection else "contact force F / (Mw g)",
+                     "m" if deflection else "-", _fmt(r["peak"], 4), _fmt(r["difference"], 3),
+                     f"{100 * r['relative']:.2g} %",
+                     f"{100 * fine[k]['relative']:.2g} %" if fine else "(quick run)"])
+    return rows, paper, fine
 
 
 def _differences(runs: Runs, study: dict | None) -> str:
@@ -598,7 +789,7 @@ def _differences(runs: Runs, study: dict | None) -> str:
         f"{_fmt(rows['ratio_6']['extrapolated'], 3)} extrapolated in the modes. The full model's free-end "
         f"deflection is converged at 6 modes ({v['6b_end']:.5f} m vs {c('6b_end', 5)} m), the local model's "
         f"is not ({v['6a_end']:.4f} m vs {c('6a_end')} m at 48 modes, observed order "
-        f"{_fmt(rows['6a_end']['order_modes'], 2)} in the number of modes): the paper's factor of 4 is a "
+        f"{_fmt(rows['6a_end']['order_sizes'], 2)} in the number of modes): the paper's factor of 4 is a "
         "6-mode number, and the local-only model it criticises deflects "
         f"{100 * (conv['6a_end'] / v['6a_end'] - 1):.0f} % more at 48 modes.\n",
         f"- **First F < 0 interval (Fig. 7).** Ours {v['loss_start']:.4f}-{v['loss_end']:.4f} s (converged "
@@ -627,7 +818,7 @@ def _differences(runs: Runs, study: dict | None) -> str:
         "beam.\n",
         f"- **Contact force on the free-fixed beam.** As the wheel runs into the clamp, the c^2 v_xx term "
         f"drives F / (Mw g) to {v['9b_min_force']:.0f} at 6 modes and {c('9b_min_force')} at 48 modes and "
-        f"8000 steps ({', '.join(_fmt(x, 4) for x in rows['9b_min_force']['in_modes'])} at "
+        f"8000 steps ({', '.join(_fmt(x, 4) for x in rows['9b_min_force']['in_sizes'])} at "
         f"{', '.join(map(str, MODES_GRID))} modes): it grows without bound as the modes are refined (at a "
         "fixed number of modes it settles as the step shrinks), while the free-end deflection converges "
         f"({v['9b_end']:.4f} m at 6 modes, {c('9b_end')} m at 48). This is the model, not a bug; the paper "
@@ -645,48 +836,153 @@ def _differences(runs: Runs, study: dict | None) -> str:
         "deflection at t = T itself is not converged at 500 steps at 1 m/s (the oscillation's phase "
         "drifts over the two dozen periods of the traversal, and the wheel stiffens the beam without limit "
         "near the clamp).\n",
-        "- **Not compared here:** the paper's finite element curves, Akin & Mofid's curves (Figs. 5, 6a) and "
-        "the sprung wheel (Fig. 6b's comparison, the 0.114 s landing): they need models outside the modal "
-        "part.\n",
+        "- **Not compared here:** Akin & Mofid's curves (Figs. 5, 6a) and the sprung wheel (Fig. 6b's "
+        "comparison, the 0.114 s landing): they need models outside this study (a Hertzian spring, "
+        "separation). The paper's finite element curves are compared above.\n",
     ])
+
+
+def _model_differences(runs: Runs, study: dict | None, paper: list[dict], fine: list[dict] | None) -> str:
+    """What the per-figure table says (markdown), with the FE numbers of the paper's statements."""
+    modal, fe = _stated(runs, "modal"), _stated(runs, "fe")
+    case7 = runs.cases["fig6b_full"]
+
+    def pct(r):
+        return f"{100 * r['relative']:.2g} %"
+
+    def listing(rows):
+        return ", ".join(f"{r['figure']} ({r['case'].split('_')[-1] if '_' in r['case'] else 'load'}"
+                         f"{', contact force' if r['kind'] == 'contact' else ''}) {pct(r)}" for r in rows)
+
+    deflections = [r for r in paper if r["kind"] == "deflection"]
+    worst = max(deflections, key=lambda r: r["relative"])
+    contact = next(r for r in paper if r["kind"] == "contact")
+    text = ["\n### Modal vs finite elements: what the table says\n\n",
+            f"- **At the paper's setting** ({MODES_GRID[0]} modes against {FE_ELEMENTS} elements, 500 steps) the "
+            f"free-end deflection curves differ by {listing(deflections)} of their peaks; the largest is Fig. "
+            f"{worst['figure']} ({worst['case']}). The contact force of Fig. 7 differs by {pct(contact)} of its "
+            f"peak ({contact['peak']:.3g} Mw g). Both models meet every statement of the paper: local / full "
+            f"fixed-free {modal['ratio_6']:.2f} (modal) and {fe['ratio_6']:.2f} (FE), free-fixed full / local "
+            f"{modal['ratio_9']:.2f} and {fe['ratio_9']:.2f} ('about 4'), Fig. 10a {modal['factor_10a']:.2f} and "
+            f"{fe['factor_10a']:.2f} ('about 3'), Fig. 10b {100 * modal['difference_10b']:.2f} % and "
+            f"{100 * fe['difference_10b']:.2f} % ('no significant difference'), Fig. 10c envelopes "
+            f"{modal['envelope_10c_local']:.3f} / {fe['envelope_10c_local']:.3f} (local, decreasing) and "
+            f"{modal['envelope_10c_full']:.3f} / {fe['envelope_10c_full']:.3f} (full, increasing).\n",
+            f"- **Fig. 7 with elements.** The first F < 0 interval is {fe['loss_start']:.4f}-{fe['loss_end']:.4f} s "
+            f"with {FE_ELEMENTS} elements against {modal['loss_start']:.4f}-{modal['loss_end']:.4f} s with "
+            f"{MODES_GRID[0]} modes: the FE start is {1e3 * (fe['loss_start'] - modal['loss_start']):.1f} ms "
+            f"later and still {1e3 * (PAPER['loss_start'] - fe['loss_start']):.1f} ms before the paper's 0.085 s; "
+            f"its end is {1e3 * (PAPER['loss_end'] - fe['loss_end']):.1f} ms before the paper's 0.099 s. So the "
+            "paper's finite element model does not explain its 0.085 s either. The FE contact force has a kink "
+            "at every node crossing (U'' jumps there, and F contains Mw c^2 v_xx), visible in fig7.png every "
+            f"L / ({FE_ELEMENTS} c) = {1e3 * case7.beam.length / FE_ELEMENTS / case7.motion.speed:.0f} ms; "
+            "studies/bowe2008/check_contact_loss.py, an independent NumPy loop of Eq. 33, gives the same "
+            "F history (tests/regression/test_bowe2008.py checks it to 1e-9).\n"]
+    if fine is not None:
+        conv, fe_conv = study["converged"], study["fe_converged"]
+        fine_deflections = [r for r in fine if r["kind"] == "deflection"]
+        fine_worst = max(fine_deflections, key=lambda r: r["relative"])
+        fine_contact = next(r for r in fine if r["kind"] == "contact")
+
+        def extrapolated(rows):
+            return next(r for r in study[rows] if r["key"] == "6a_end")["extrapolated"]
+        text.append(
+            f"- **Converged** ({MODES_GRID[-1]} modes against {ELEMENTS_GRID[-1]} elements, {STEPS_GRID[-1]} "
+            f"steps) every deflection curve agrees within {pct(fine_worst)} of its peak (largest: Fig. "
+            f"{fine_worst['figure']}, {fine_worst['case']}, the local-only model, which converges like 1/N in "
+            f"modes and in elements) and the contact force within {pct(fine_contact)}. The differences at the "
+            "paper's setting are each model's own discretisation error, not a difference between the models: "
+            f"Fig. 9b ends at {modal['9b_end']:.4f} m (modal) and {fe['9b_end']:.4f} m (FE), converged "
+            f"{_fmt(conv['9b_end'], 5)} m and {_fmt(fe_conv['9b_end'], 5)} m; Fig. 6a at {modal['6a_end']:.4f} m "
+            f"and {fe['6a_end']:.4f} m, converged {_fmt(conv['6a_end'], 5)} m (48 modes) and "
+            f"{_fmt(fe_conv['6a_end'], 5)} m (80 elements), both still approaching about "
+            f"{_fmt(extrapolated('rows'), 4)} m (modal) or {_fmt(extrapolated('fe_rows'), 4)} m (FE), "
+            "extrapolated. The first F < 0 interval converges to "
+            f"{_fmt(conv['loss_start'], 4)}-{_fmt(conv['loss_end'], 4)} s (modal) and "
+            f"{_fmt(fe_conv['loss_start'], 4)}-{_fmt(fe_conv['loss_end'], 4)} s (FE).\n")
+        grow = [study["fe_grid"]["9b_min_force"][(n, FE_STEPS_GRID[-1])] for n in ELEMENTS_GRID]
+        text.append(
+            "- **The free-fixed full contact force grows without bound in elements too**: least F / (Mw g) "
+            f"{', '.join(_fmt(x, 4) for x in grow)} at {', '.join(map(str, ELEMENTS_GRID))} elements "
+            f"({FE_STEPS_GRID[-1]} steps), while the free-end deflection converges (convergence.md).\n")
+    return "".join(text)
 
 
 def _write_comparison(runs: Runs, out: Path, study: dict | None) -> list[Path]:
     converged = study["converged"] if study else None
-    rows = _comparison_rows(runs, converged)
+    fe_converged = study["fe_converged"] if study else None
+    rows = _comparison_rows(runs, converged, fe_converged)
     csv_path = _write_rows(out / "comparison.csv", _COMPARISON_HEADER, rows)
-    text = ["# Bowe & Mullarkey (2008), modal part: the paper's statements beside ours\n\n",
+    curve_rows, paper_curves, fine_curves = _curve_rows(runs, study)
+    curve_csv = _write_rows(out / "comparison_curves.csv", _CURVE_HEADER, curve_rows)
+    text = ["# Bowe & Mullarkey (2008): the paper's statements beside ours, modal and finite elements\n\n",
             "Paper: values read off its figures and text (approximate). Ours: the case files in "
-            "studies/bowe2008/cases (6 modes, 500 Newmark steps, as in the paper). 'Converged': 48 modes, "
-            "8000 steps (see convergence.md for how far that is from the limit).\n\n",
-            _markdown_table(_COMPARISON_HEADER, rows), _differences(runs, study)]
+            f"studies/bowe2008/cases, as in the paper: {MODES_GRID[0]} modes or {FE_ELEMENTS} Hermite cubic "
+            "elements (the same beam, wheel and motion on the finite element basis), 500 Newmark steps. "
+            f"'Converged': {MODES_GRID[-1]} modes or {ELEMENTS_GRID[-1]} elements, {STEPS_GRID[-1]} steps "
+            "(see convergence.md for how far that is from the limit).\n\n",
+            _markdown_table(_COMPARISON_HEADER, rows),
+            "\n## Modal vs finite elements, per figure\n\n",
+            "The paper: the modal and finite element results agree. Here, for each figure's curve, the "
+            "largest difference between the models over the traversal, relative to the curve's peak "
+            "(max |modal|); the figures show it in their lower panels.\n\n",
+            _markdown_table(_CURVE_HEADER, curve_rows),
+            _model_differences(runs, study, paper_curves, fine_curves),
+            _differences(runs, study)]
     md_path = out / "comparison.md"
     md_path.write_text("".join(text))
-    return [md_path, csv_path]
+    return [md_path, csv_path, curve_csv]
 
 
 # -- convergence ------------------------------------------------------------------------------
-def convergence_grid(runs: Runs, modes_grid=MODES_GRID, steps_grid=STEPS_GRID) -> dict[str, dict]:
-    """Every quantity at every (modes, steps): key -> {(modes, steps): value}.
+def _discretisation(model: str, size: int, steps: int) -> dict:
+    """Keyword arguments of :func:`evaluate` / :meth:`Runs.response` for one discretisation."""
+    return {"modes": size, "steps": steps} if model == "modal" else {"elements": size, "steps": steps}
 
-    Each system is built once per modes; responses of one discretisation are dropped once
-    measured.
+
+def convergence_grid(runs: Runs, sizes=MODES_GRID, steps_grid=STEPS_GRID, *, model: str = "modal",
+                     curves: dict | None = None, full: bool = True) -> dict[str, dict]:
+    """Every quantity at every (size, steps): key -> {(size, steps): value}.
+
+    ``size`` is the number of modes (``model="modal"``) or of finite elements (``model="fe"``).
+    ``full=False`` runs the intermediate step counts at the finest size only (the sequences
+    in size need the first and last step counts, the sequence in steps the finest size).
+    Each system is built once per size; responses of one discretisation are dropped once
+    measured, except the paper's (6 modes or 10 elements at 500 steps, used by the figures).
+    ``curves``: a dict that receives the plotted curve of every figure (:data:`FIGURE_CURVES`)
+    at the finest discretisation, (case, kind) -> array.
     """
+    if model not in ("modal", "fe"):
+        raise InputError("model", model, "modal or fe")
+    keep = (MODES_GRID[0] if model == "modal" else FE_ELEMENTS, STEPS_GRID[0])
     grid: dict[str, dict] = {q.key: {} for q in QUANTITIES}
-    for modes in modes_grid:
+    for size in sizes:
         for steps in steps_grid:
+            if not (full or size == sizes[-1] or steps in (steps_grid[0], steps_grid[-1])):
+                continue
+            disc = _discretisation(model, size, steps)
             for q in QUANTITIES:
-                grid[q.key][(modes, steps)] = evaluate(runs, q.key, modes, steps)
-            if (modes, steps) != (6, 500):
-                runs.forget(modes, steps)
+                grid[q.key][(size, steps)] = evaluate(runs, q.key, **disc)
+            if curves is not None and (size, steps) == (sizes[-1], steps_grid[-1]):
+                curves.update(figure_curves(runs, **disc))
+            if (size, steps) != keep:
+                if model == "modal":
+                    runs.forget(size, steps)
+                else:
+                    runs.forget(None, steps, elements=size)
     return grid
+
+
+#: observed orders below this are reported as none (see :func:`_order`)
+MIN_ORDER = 0.5
 
 
 def _order(values: list[float], ratio: float = 2.0) -> float:
     """Observed order from the last three of a sequence refined by ``ratio``.
 
-    nan where the changes are not monotone and contracting, or already below 1e-6 of the
-    value (converged to the digits shown: an order from such changes is noise).
+    nan where the changes are not monotone and contracting, contract too little (order below
+    :data:`MIN_ORDER`), or are already below 1e-6 of the value (converged to the digits shown:
+    an order from such changes is noise).
     """
     if len(values) < 3:
         return math.nan
@@ -695,55 +991,74 @@ def _order(values: list[float], ratio: float = 2.0) -> float:
         return math.nan
     if d2 == 0 or np.sign(d1) != np.sign(d2) or abs(d2) >= abs(d1):
         return math.nan
-    return math.log(abs(d1 / d2)) / math.log(ratio)
+    order = math.log(abs(d1 / d2)) / math.log(ratio)
+    # changes that barely contract are not in the asymptotic range (an extrapolation from them
+    # divides by ratio^p - 1 ~ 0): no order
+    return order if order >= MIN_ORDER else math.nan
 
 
-def _summarise(grid: dict[str, dict], modes_grid=MODES_GRID, steps_grid=STEPS_GRID) -> list[dict]:
-    m_ref, s_ref = modes_grid[-1], steps_grid[-1]
+def _summarise(grid: dict[str, dict], sizes=MODES_GRID, steps_grid=STEPS_GRID) -> list[dict]:
+    """Per quantity: the paper's setting against the finest pair, sequences, observed orders, extrapolation.
+
+    Both grids refine by a constant ratio (2 in modes and elements; 2 or 4 in steps).
+    """
+    n_ref, s_ref = sizes[-1], steps_grid[-1]
+    size_ratio, step_ratio = sizes[-1] / sizes[-2], steps_grid[-1] / steps_grid[-2]
     rows = []
     for q in QUANTITIES:
         g = grid[q.key]
-        ref = g[(m_ref, s_ref)]
-        paper = g[(modes_grid[0], steps_grid[0])]
-        in_modes = [g[(m, s_ref)] for m in modes_grid]
-        in_steps = [g[(m_ref, s)] for s in steps_grid]
-        p_modes, p_steps = _order(in_modes), _order(in_steps)
+        ref = g[(n_ref, s_ref)]
+        paper = g[(sizes[0], steps_grid[0])]
+        in_sizes = [g[(n, s_ref)] for n in sizes]
+        in_steps = [g[(n_ref, s)] for s in steps_grid]
+        p_sizes, p_steps = _order(in_sizes, size_ratio), _order(in_steps, step_ratio)
         extrapolated = ref
         if not q.grows:
-            for values, p in ((in_modes, p_modes), (in_steps, p_steps)):
+            for values, p, ratio in ((in_sizes, p_sizes, size_ratio), (in_steps, p_steps, step_ratio)):
                 if not math.isnan(p):
-                    extrapolated += (values[-1] - values[-2]) / (2**p - 1)
-        uncertainty = max(abs(in_modes[-1] - in_modes[-2]), abs(in_steps[-1] - in_steps[-2]))
+                    extrapolated += (values[-1] - values[-2]) / (ratio**p - 1)
+        uncertainty = max(abs(in_sizes[-1] - in_sizes[-2]), abs(in_steps[-1] - in_steps[-2]))
         rows.append({"key": q.key, "label": q.label, "unit": q.unit, "paper_setting": paper, "reference": ref,
                      "difference": paper - ref, "relative": (paper - ref) / abs(ref) if ref else math.nan,
-                     "in_modes": in_modes, "in_steps": in_steps, "order_modes": p_modes, "order_steps": p_steps,
+                     "in_sizes": in_sizes, "in_steps": in_steps, "order_sizes": p_sizes, "order_steps": p_steps,
                      "extrapolated": extrapolated if not q.grows else math.nan, "uncertainty": uncertainty,
                      "grows": q.grows})
     return rows
 
 
 def _write_convergence(runs: Runs, out: Path) -> tuple[list[Path], dict]:
+    curves: dict[str, dict] = {"modal": {}, "fe": {}}
     start = time.perf_counter()
-    grid = convergence_grid(runs)
+    grid = convergence_grid(runs, curves=curves["modal"])
     elapsed = time.perf_counter() - start
+    start = time.perf_counter()
+    fe_grid = convergence_grid(runs, ELEMENTS_GRID, FE_STEPS_GRID, model="fe", curves=curves["fe"], full=False)
+    fe_elapsed = time.perf_counter() - start
     rows = _summarise(grid)
-    header = ["quantity", "unit", "modes", "steps", "value"]
-    csv_rows = [[q.key, q.unit, m, s, repr(v)] for q in QUANTITIES for (m, s), v in sorted(grid[q.key].items())]
+    fe_rows = _summarise(fe_grid, ELEMENTS_GRID, FE_STEPS_GRID)
+    header = ["quantity", "unit", "model", "modes or elements", "steps", "value"]
+    csv_rows = [[q.key, q.unit, model, n, s, repr(v)]
+                for model, g in (("modal", grid), ("fe", fe_grid)) for q in QUANTITIES
+                for (n, s), v in sorted(g[q.key].items())]
     csv_path = _write_rows(out / "convergence.csv", header, csv_rows)
     summary_path = _write_rows(
         out / "convergence_summary.csv",
-        ["quantity", "unit", "6 modes 500 steps", "48 modes 8000 steps", "difference", "relative difference",
-         "observed order in modes", "observed order in steps", "extrapolated", "uncertainty of reference",
-         "grows without bound"],
-        [[r["key"], r["unit"], repr(r["paper_setting"]), repr(r["reference"]), repr(r["difference"]),
-          repr(r["relative"]), repr(r["order_modes"]), repr(r["order_steps"]), repr(r["extrapolated"]),
-          repr(r["uncertainty"]), r["grows"]] for r in rows])
+        ["quantity", "unit", "model", "paper's setting (6 modes or 10 elements, 500 steps)",
+         "reference (48 modes or 80 elements, 8000 steps)", "difference", "relative difference",
+         "observed order in modes or elements", "observed order in steps", "extrapolated",
+         "uncertainty of reference", "grows without bound"],
+        [[r["key"], r["unit"], model, repr(r["paper_setting"]), repr(r["reference"]), repr(r["difference"]),
+          repr(r["relative"]), repr(r["order_sizes"]), repr(r["order_steps"]), repr(r["extrapolated"]),
+          repr(r["uncertainty"]), r["grows"]] for model, rs in (("modal", rows), ("fe", fe_rows)) for r in rs])
     png = _plot_convergence(grid, rows, out / "convergence.png")
-    md = _convergence_markdown(rows, elapsed)
+    fe_png = _plot_fe_convergence(fe_grid, fe_rows, grid, out / "convergence_elements.png")
+    md = _convergence_markdown(rows, elapsed) + _fe_convergence_markdown(fe_grid, fe_rows, rows, fe_elapsed)
     md_path = out / "convergence.md"
     md_path.write_text(md)
-    study = {"grid": grid, "rows": rows, "converged": {r["key"]: r["reference"] for r in rows}}
-    return [md_path, csv_path, summary_path, png], study
+    study = {"grid": grid, "rows": rows, "converged": {r["key"]: r["reference"] for r in rows},
+             "fe_grid": fe_grid, "fe_rows": fe_rows, "fe_converged": {r["key"]: r["reference"] for r in fe_rows},
+             "curves": curves, "elapsed": (elapsed, fe_elapsed)}
+    return [md_path, csv_path, summary_path, png, fe_png], study
 
 
 def _convergence_markdown(rows: list[dict], elapsed: float) -> str:
@@ -754,12 +1069,13 @@ def _convergence_markdown(rows: list[dict], elapsed: float) -> str:
     for r in rows:
         table.append([r["label"], r["unit"], _fmt(r["paper_setting"], 5), _fmt(r["reference"], 5),
                       _fmt(r["difference"], 3), "-" if math.isnan(r["relative"]) else f"{100 * r['relative']:+.2f} %",
-                      _fmt(r["order_modes"], 2), _fmt(r["order_steps"], 2),
+                      _fmt(r["order_sizes"], 2), _fmt(r["order_steps"], 2),
                       "grows" if r["grows"] else _fmt(r["extrapolated"], 5)])
     seq_head = ["quantity"] + [f"{m} modes" for m in MODES_GRID] + [f"{s} steps" for s in STEPS_GRID]
-    seq = [[r["key"]] + [_fmt(v, 6) for v in r["in_modes"]] + [_fmt(v, 6) for v in r["in_steps"]] for r in rows]
+    seq = [[r["key"]] + [_fmt(v, 6) for v in r["in_sizes"]] + [_fmt(v, 6) for v in r["in_steps"]] for r in rows]
     return "".join([
-        "# Convergence of the paper's setting (6 modes, 500 Newmark steps)\n\n",
+        "# Convergence of the paper's settings (6 modes or 10 elements, 500 Newmark steps)\n\n",
+        "## Modal model\n\n",
         f"Every quantity at modes {', '.join(map(str, MODES_GRID))} and steps {', '.join(map(str, STEPS_GRID))} "
         f"(all {len(MODES_GRID) * len(STEPS_GRID)} pairs in convergence.csv). Reference: {m_ref} modes, {s_ref} "
         "steps. 'Order': observed order of the last three refinements (halving h, doubling modes), '-' where the "
@@ -767,9 +1083,60 @@ def _convergence_markdown(rows: list[dict], elapsed: float) -> str:
         "(only where they exist). Grid computed in "
         f"{elapsed:.1f} s.\n\n",
         _markdown_table(head, table),
-        f"\n## Sequences: in modes at {s_ref} steps, in steps at {m_ref} modes\n\n",
+        f"\n### Sequences: in modes at {s_ref} steps, in steps at {m_ref} modes\n\n",
         _markdown_table(seq_head, seq),
     ])
+
+
+def _fe_convergence_markdown(fe_grid: dict[str, dict], fe_rows: list[dict], modal_rows: list[dict],
+                             elapsed: float) -> str:
+    n_ref, s_ref, m_ref = ELEMENTS_GRID[-1], FE_STEPS_GRID[-1], MODES_GRID[-1]
+    modal = {r["key"]: r for r in modal_rows}
+    head = ["quantity", "unit", f"{FE_ELEMENTS} elements, 500 steps", f"{n_ref} elements, {s_ref} steps",
+            "difference", "relative", "order (elements)", "order (steps)", "extrapolated",
+            f"modal, {m_ref} modes, {STEPS_GRID[-1]} steps", "FE - modal (references)"]
+    table = []
+    for r in fe_rows:
+        m = modal[r["key"]]["reference"]
+        gap = r["reference"] - m
+        table.append([r["label"], r["unit"], _fmt(r["paper_setting"], 5), _fmt(r["reference"], 5),
+                      _fmt(r["difference"], 3), "-" if math.isnan(r["relative"]) else f"{100 * r['relative']:+.2f} %",
+                      _fmt(r["order_sizes"], 2), _fmt(r["order_steps"], 2),
+                      "grows" if r["grows"] else _fmt(r["extrapolated"], 5), _fmt(m, 5),
+                      f"{gap:+.3g} ({100 * gap / abs(m):+.2g} %)" if m else "-"])
+    seq_head = (["quantity"] + [f"{n} el., {FE_STEPS_GRID[0]} steps" for n in ELEMENTS_GRID]
+                + [f"{n} el., {s_ref} steps" for n in ELEMENTS_GRID]
+                + [f"{n_ref} el., {s} steps" for s in FE_STEPS_GRID[:-1]])
+    seq = []
+    for r in fe_rows:
+        coarse = [fe_grid[r["key"]][(n, FE_STEPS_GRID[0])] for n in ELEMENTS_GRID]
+        seq.append([r["key"]] + [_fmt(v, 6) for v in coarse] + [_fmt(v, 6) for v in r["in_sizes"]]
+                   + [_fmt(v, 6) for v in r["in_steps"][:-1]])
+    return "".join([
+        "\n## Finite element model\n\n",
+        f"The same quantities with {', '.join(map(str, ELEMENTS_GRID))} Hermite cubic elements at "
+        f"{FE_STEPS_GRID[0]} and {s_ref} steps, and at {', '.join(map(str, FE_STEPS_GRID[1:-1]))} steps with "
+        f"{n_ref} elements (convergence.csv). Reference: {n_ref} elements, "
+        f"{s_ref} steps. 'Order (elements)': from {', '.join(map(str, ELEMENTS_GRID[1:]))} elements at {s_ref} "
+        f"steps; 'order (steps)': from {', '.join(map(str, FE_STEPS_GRID))} steps at {n_ref} elements (ratio 4). "
+        "The last column compares the two references: how far apart the converged models are. Grid computed "
+        f"in {elapsed:.1f} s.\n\n",
+        _markdown_table(head, table),
+        f"\n### Sequences: in elements at {FE_STEPS_GRID[0]} and {s_ref} steps, in steps at {n_ref} elements\n\n",
+        _markdown_table(seq_head, seq),
+    ])
+
+
+def _style_axes_log(ax, ticks) -> None:
+    from matplotlib.ticker import NullFormatter, ScalarFormatter
+    ax.grid(True, which="both", lw=0.3)
+    ax.legend(fontsize=7)
+    ax.set_xticks(ticks)
+    ax.xaxis.set_major_formatter(ScalarFormatter())
+    ax.xaxis.set_minor_formatter(NullFormatter())
+
+
+_SHOWN = ("6a_end", "6b_end", "9a_end", "9b_end", "5a_end", "loss_start")
 
 
 def _plot_convergence(grid: dict[str, dict], rows: list[dict], path: Path) -> Path:
@@ -778,21 +1145,20 @@ def _plot_convergence(grid: dict[str, dict], rows: list[dict], path: Path) -> Pa
     import matplotlib.pyplot as plt
     fig, axs = plt.subplots(1, 3, figsize=(15, 4.6), layout="constrained")
     s_ref, m_ref = STEPS_GRID[-1], MODES_GRID[-1]
-    shown = ("6a_end", "6b_end", "9a_end", "9b_end", "5a_end", "loss_start")
-    for k, key in enumerate(shown):
+    for k, key in enumerate(_SHOWN):
         r = next(r for r in rows if r["key"] == key)
         ref = abs(r["reference"])
-        dm = [abs(b - a) / ref for a, b in zip(r["in_modes"][:-1], r["in_modes"][1:])]
+        dm = [abs(b - a) / ref for a, b in zip(r["in_sizes"][:-1], r["in_sizes"][1:])]
         ds = [abs(b - a) / ref for a, b in zip(r["in_steps"][:-1], r["in_steps"][1:])]
         style = {"marker": "o", "color": f"C{k}", "label": r["label"]}
         axs[0].loglog(MODES_GRID[1:], np.maximum(dm, 1e-16), **style)
         axs[1].loglog(STEPS_GRID[1:], np.maximum(ds, 1e-16), **style)
     axs[0].set_xlabel("modes N [-]")
     axs[0].set_ylabel("|q(N) - q(N/2)| / |q_ref| [-]")
-    axs[0].set_title(f"change on doubling the modes ({s_ref} steps)")
+    axs[0].set_title(f"modal: change on doubling the modes ({s_ref} steps)")
     axs[1].set_xlabel("Newmark steps over the traversal [-]")
     axs[1].set_ylabel("|q(n) - q(n/2)| / |q_ref| [-]")
-    axs[1].set_title(f"change on doubling the steps ({m_ref} modes)")
+    axs[1].set_title(f"modal: change on doubling the steps ({m_ref} modes)")
     s = np.array(STEPS_GRID[1:], dtype=float)
     axs[1].loglog(s, 1e-3 * (s / s[0])**-2.0, color="0.5", ls="--", lw=0.8, label="slope -2 (second order)")
     m = np.array(MODES_GRID[1:], dtype=float)
@@ -805,15 +1171,47 @@ def _plot_convergence(grid: dict[str, dict], rows: list[dict], path: Path) -> Pa
                           label=f"{name}, {steps} steps")
     axs[2].set_xlabel("modes N [-]")
     axs[2].set_ylabel("-min F / (Mw g) [-]")
-    axs[2].set_title("least contact force at 50.8 m/s")
-    from matplotlib.ticker import NullFormatter, ScalarFormatter
-    for ax in axs:
-        ax.grid(True, which="both", lw=0.3)
-        ax.legend(fontsize=7)
+    axs[2].set_title("modal: least contact force at 50.8 m/s")
     for ax, ticks in ((axs[0], MODES_GRID[1:]), (axs[1], STEPS_GRID[1:]), (axs[2], MODES_GRID)):
-        ax.set_xticks(ticks)
-        ax.xaxis.set_major_formatter(ScalarFormatter())
-        ax.xaxis.set_minor_formatter(NullFormatter())
+        _style_axes_log(ax, ticks)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
+
+
+def _plot_fe_convergence(fe_grid: dict[str, dict], fe_rows: list[dict], modal_grid: dict[str, dict],
+                         path: Path) -> Path:
+    """Left: change on doubling the elements; right: least contact force against elements (and modes)."""
+    import matplotlib
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+    fig, axs = plt.subplots(1, 2, figsize=(12, 4.8), layout="constrained")
+    s_ref = FE_STEPS_GRID[-1]
+    for k, key in enumerate(_SHOWN):
+        r = next(r for r in fe_rows if r["key"] == key)
+        ref = abs(r["reference"])
+        de = [abs(b - a) / ref for a, b in zip(r["in_sizes"][:-1], r["in_sizes"][1:])]
+        axs[0].loglog(ELEMENTS_GRID[1:], np.maximum(de, 1e-16), marker="o", color=f"C{k}", label=r["label"])
+    e = np.array(ELEMENTS_GRID[1:], dtype=float)
+    axs[0].loglog(e, 3e-2 * (e / e[0])**-1.0, color="0.5", ls="--", lw=0.8, label="slope -1")
+    axs[0].loglog(e, 1e-4 * (e / e[0])**-4.0, color="0.5", ls=":", lw=0.8, label="slope -4")
+    axs[0].set_xlabel("finite elements N [-]")
+    axs[0].set_ylabel("|q(N) - q(N/2)| / |q_ref| [-]")
+    axs[0].set_title(f"FE: change on doubling the elements ({s_ref} steps)")
+    for k, (key, name) in enumerate((("9b_min_force", "free-fixed full"), ("9a_min_force", "free-fixed local"),
+                                     ("7_min_force", "fixed-free full"))):
+        for j, steps in enumerate((FE_STEPS_GRID[0], FE_STEPS_GRID[-1])):
+            values = [-fe_grid[key][(n, steps)] for n in ELEMENTS_GRID]
+            axs[1].loglog(ELEMENTS_GRID, values, marker="os"[j], ls="-:"[j], color=f"C{k}",
+                          label=f"{name}, FE, {steps} steps")
+        values = [-modal_grid[key][(m, STEPS_GRID[-1])] for m in MODES_GRID]
+        axs[1].loglog(MODES_GRID, values, marker="^", ls="--", lw=0.8, color=f"C{k}", alpha=0.6,
+                      label=f"{name}, modal (N = modes), {STEPS_GRID[-1]} steps")
+    axs[1].set_xlabel("finite elements N (modal: modes N) [-]")
+    axs[1].set_ylabel("-min F / (Mw g) [-]")
+    axs[1].set_title("least contact force at 50.8 m/s")
+    _style_axes_log(axs[0], ELEMENTS_GRID[1:])
+    _style_axes_log(axs[1], sorted(set(ELEMENTS_GRID) | set(MODES_GRID)))
     fig.savefig(path, dpi=130)
     plt.close(fig)
     return path
@@ -828,8 +1226,8 @@ def reproduce(out: Path, *, quick: bool = False) -> list[Path]:
     out
         Output folder (created if missing).
     quick
-        Skip the convergence study (its files are then absent, and the comparison's
-        'converged' column says so).
+        Skip the convergence studies (their files are then absent, and the comparison's
+        'converged' columns say so); the figures still show both models.
 
     Returns
     -------
