@@ -16,9 +16,12 @@ rebuilt between speeds. Per speed and point:
 
 - peak deflection: the extreme of largest magnitude, signed (m, upward positive);
 - DAF = max_k |v_jk| / |v_st(x_j)|, with v_st(x_j) the extreme static deflection at x_j
-  as the same weights (P, or Mw g) cross quasi-statically: K q = f solved in the same
-  basis at each lead-axle position, scanned and polished
-  (:func:`symbeam.optimise.model.static_reference`), so that DAF -> 1 as c -> 0;
+  as the same weights cross quasi-statically (:func:`static_deflection`): the beam's own
+  stiffness in the same basis, K_s q_st(X) = -sum_i W_i phi(X - d_i) [axle i on the beam],
+  solved for each lead-axle position X, scanned over [0, L + d] and polished (Brent), so
+  that DAF -> 1 as c -> 0. The weight W_i of an axle is its force P, or g times the sum of
+  its masses (Mw for a moving mass or a sprung wheel, Mw + Mv for a two-mass vehicle,
+  whatever its initial state);
 - peak acceleration: max_k |a_jk| (m/s^2);
 - min contact force (N), for vehicles with axles with inertia.
 
@@ -28,8 +31,8 @@ grows as the speed falls, so ``steps`` must resolve the highest frequency of int
 the slowest speed (the peak deck acceleration in particular); Newmark's period
 elongation, (omega h)^2 / 12 relative for average acceleration, lowers a computed
 resonance speed by as much (0.2 % with 40 steps per period of the mode). The DAF of a
-point where the static deflection is zero (a support) is not a number (NaN). Vehicles other than
-moving forces and masses have no static reference yet: their DAF is NaN.
+point where the static deflection is zero (a support) is not a number (NaN), and so is the
+DAF of a vehicle whose axles' weights are unknown here (a new axle type).
 """
 
 from __future__ import annotations
@@ -52,7 +55,8 @@ from .motion import Motion
 from .system import System
 from .validation import check_integer, is_real
 
-__all__ = ["SweepResult", "sweep", "sweep_function", "parse_speeds", "plot_sweep", "run_sweep", "CHUNK"]
+__all__ = ["SweepResult", "sweep", "sweep_function", "static_deflection", "static_function", "parse_speeds",
+           "plot_sweep", "run_sweep", "CHUNK", "STATIC_SCAN"]
 
 log = logging.getLogger("symbeam")
 
@@ -249,6 +253,74 @@ def _check_speeds(system: System, speeds) -> np.ndarray:
     return out
 
 
+#: lead-axle positions of the static scan over [0, L + d] (then polished by Brent)
+STATIC_SCAN = 2001
+
+
+def _axle_weight(symbols: dict, gravity):
+    """W of an axle from its parameter symbols (unsuffixed names): P, or g times its masses; None if unknown."""
+    if "force" in symbols:
+        return symbols["force"]
+    masses = [symbols[name] for name in ("mass", "wheel_mass", "body_mass") if name in symbols]
+    return gravity * sum(masses[1:], masses[0]) if masses else None
+
+
+def static_function(system: System, points) -> ca.Function:
+    """(X, p) -> v_st(x_j; X): static deflection (m) at the points with the lead axle at X (m).
+
+    The beam's own structural stiffness in its basis carries the axles' weights (see the
+    module docstring); the vehicles' own coordinates and an attached damper carry nothing.
+    Raises InputError naming the axle if its weight is unknown.
+    """
+    from .system import _suffixed
+    points = _check_points(system, points)
+    key = ("sweep.static", points)
+    if key in system._functions:
+        return system._functions[key]
+    basis = getattr(system.basis, "beam_basis", system.basis)
+    beam = system.beam_symbols
+    lead = ca.SX.sym("X")
+    load = ca.SX.zeros(basis.n_dof)
+    for k, axle in enumerate(system.axles):
+        names = [name for name, _ in axle.parameters()]
+        weight = _axle_weight({name: system.symbol(_suffixed(name, k)) for name in names}, system.symbol("gravity"))
+        if weight is None:
+            raise InputError(f"vehicle[{k}]", type(axle).__name__, "an axle with a force or masses (its weight)")
+        x = lead - axle.offset
+        tol = 1e-9 * beam.length
+        on = ca.logic_and(x >= -tol, x <= beam.length + tol)
+        load -= on * weight * basis.shapes(ca.if_else(on, x, 0.5 * beam.length), beam)
+    q_static = basis.solve_structural(0, 0, 1, beam, load)
+    rows = [ca.dot(basis.shapes(ca.SX(x), beam), q_static) for x in points]
+    f = ca.Function("static_deflection", [lead, system.p], [ca.vertcat(*rows)], ["X", "p"], ["deflection"])
+    system._functions[key] = f
+    return f
+
+
+def static_deflection(system: System, points=None, params=None) -> tuple[np.ndarray, np.ndarray]:
+    """Extreme static deflection at each point (m, signed) and the lead-axle position (m) where it occurs.
+
+    A scan of :data:`STATIC_SCAN` lead positions over [0, L + d], polished by bounded
+    Brent minimisation of -|v_st| between the best sample's neighbours.
+    """
+    from scipy.optimize import minimize_scalar
+    points = _check_points(system, points)
+    f = static_function(system, points)
+    p = system.defaults if params is None else np.asarray(params, dtype=float).ravel()
+    travel = system.travel
+    scan = np.linspace(0.0, travel, STATIC_SCAN)
+    values = np.asarray(f.map(STATIC_SCAN)(scan[None, :], p)).reshape(len(points), STATIC_SCAN)
+    out, where = np.empty(len(points)), np.empty(len(points))
+    for j in range(len(points)):
+        i = int(np.argmax(np.abs(values[j])))
+        lo, hi = scan[max(i - 1, 0)], scan[min(i + 1, STATIC_SCAN - 1)]
+        res = minimize_scalar(lambda x, j=j: -abs(float(f(x, p)[j])), bounds=(lo, hi), method="bounded",
+                              options={"xatol": 1e-10 * travel})
+        where[j] = float(res.x) if -res.fun >= abs(values[j, i]) else float(scan[i])
+        out[j] = float(f(where[j], p)[j])
+    return out, where
+
+
 def _on_support(system: System, x: float) -> bool:
     """x is at an end that the supports hold (pinned or fixed): no deflection there, static or dynamic."""
     left, right = system.beam.supports.split("-")
@@ -258,20 +330,21 @@ def _on_support(system: System, x: float) -> bool:
 
 
 def _static(system: System, points, p) -> np.ndarray:
-    from .optimise.model import static_reference
+    """Extreme static deflections for the DAF: NaN at a held support (rounding noise there) or without weights."""
     out = np.full(len(points), np.nan)
-    for j, x in enumerate(points):
-        if _on_support(system, x):
-            # the basis gives rounding noise there (~1e-17 m), and noise / noise is no DAF
-            log.info("sweep: no DAF at x = %g m: a support, where the static deflection is zero", x)
-            continue
-        try:
-            out[j] = static_reference(system, [x], p).deflection[0]
-        except InputError as exc:
-            if exc.field.startswith("vehicle"):
-                log.warning("sweep: no static reference for this vehicle (%s): DAF not computed", exc)
-                return out
-            log.warning("sweep: no DAF at x = %g m: the static deflection there is zero", x)
+    inside = [j for j, x in enumerate(points) if not _on_support(system, x)]
+    for j in set(range(len(points))) - set(inside):
+        log.info("sweep: no DAF at x = %g m: a support, where the static deflection is zero", points[j])
+    if not inside:
+        return out
+    try:
+        values, _ = static_deflection(system, [points[j] for j in inside], p)
+    except InputError as exc:
+        if not exc.field.startswith("vehicle"):
+            raise
+        log.warning("sweep: no static reference for this vehicle (%s): DAF not computed", exc)
+        return out
+    out[inside] = np.where(values == 0, np.nan, values)
     return out
 
 

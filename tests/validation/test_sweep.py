@@ -20,8 +20,10 @@ import pytest
 
 from symbeam import Beam, Motion, MovingForce, MovingMass, build_system, cli, simulate
 from symbeam.errors import InputError
-from symbeam.sweep import parse_speeds, sweep
+from symbeam.optimise.model import static_reference
+from symbeam.sweep import parse_speeds, static_deflection, sweep
 from symbeam.trains import axle_group, hslm
+from symbeam.vehicles import TwoMassVehicle
 
 BRIDGE = Beam(25.0, 3.5e10, 1.0, 15000.0, "pinned-pinned", 0.01)  # f_1 = 3.84 Hz
 
@@ -129,6 +131,40 @@ def test_hslm_resonance(order):
     i = int(np.argmax(peak))
     assert abs(speeds[i] - resonance) <= 1.0001 * (speeds[1] - speeds[0])
     assert peak[i] > 1.5 * max(peak[0], peak[-1])  # a resonance, not a drift across the range
+
+
+def test_static_reference():
+    """The DAF's static deflection: optimise.static_reference's for forces and masses (the same
+    scan and polish), and a two-mass vehicle weighs Mw + Mv like one moving mass of that mass."""
+    group = axle_group([0.0, 2.5, 17.0], masses=[9000.0, 9000.0, 4000.0]) + (MovingForce(6e4, offset=20.0),)
+    system = build_system(BRIDGE, group, Motion(40.0), modes=5)
+    points = (12.5, 3.0, 20.0)
+    ours, where = static_deflection(system, points)
+    theirs = static_reference(system, points)
+    assert np.allclose(ours, theirs.deflection, rtol=1e-12, atol=0)
+    assert np.allclose(where, theirs.wheel_position, rtol=0, atol=1e-6)
+    vehicle = TwoMassVehicle(wheel_mass=5000.0, body_mass=20000.0, suspension_stiffness=2e6,
+                             suspension_damping=5e4, initial="zero")
+    two_mass = build_system(BRIDGE, vehicle, Motion(40.0), modes=5)
+    single = build_system(BRIDGE, MovingMass(25000.0), Motion(40.0), modes=5)
+    assert np.array_equal(static_deflection(two_mass, points)[0], static_deflection(single, points)[0])
+
+
+def test_two_mass_vehicle_sweep_equals_single_runs():
+    """Vehicle coordinates of their own (the body's z): the deflection uses the beam's only."""
+    vehicle = TwoMassVehicle(wheel_mass=5757.5, body_mass=23030.0, suspension_stiffness=2.3e6,
+                             suspension_damping=5.7e4)
+    system = build_system(Beam(25.0, 2.87e9, 2.9, 2303.0), vehicle, Motion(40.0), modes=4)
+    speeds, steps = [30.0, 120.0], 200
+    result = sweep(system, speeds, steps=steps)
+    for i, c in enumerate(speeds):
+        run = simulate(system, params=system.parameters(speed=c), steps=steps)
+        v, a = run.deflection(12.5), deck_acceleration(run, 12.5)
+        assert abs(result.deflection_min[i, 0] - v.min()) <= 1e-12 * np.abs(v).max()
+        assert abs(result.peak_acceleration[i, 0] - np.abs(a).max()) <= 1e-12 * np.abs(a).max()
+        force = run.contact_force(0)[run.on_beam(0)].min()
+        assert abs(result.min_contact_force[i] - force) <= 1e-12 * 28787.5 * 9.81
+    assert np.all(np.isfinite(result.daf)) and np.all(result.daf > 1)
 
 
 def test_daf_at_a_support_is_not_a_number():
