@@ -201,15 +201,19 @@ def main() -> None:
 
     # -- 1. side by side: per traversal -----------------------------------------------------------
     print(f"\n== per traversal: fixed-free cantilever, full moving mass, {modes} modes, {steps} steps ==")
+    # the code generated (layout "step", codegen's default) and, for the VM rows, the VM's fastest layout
     vm = codegen.response_function(system, steps, TIP, outputs=("time", "deflection"))
     vm_csv = codegen.response_function(system, steps, TIP)  # all response.csv outputs (what the program writes)
+    vm_split = codegen.response_function(system, steps, TIP, outputs=("time", "deflection"), layout="split")
+    vm_csv_split = codegen.response_function(system, steps, TIP, layout="split")
     t_np, v_np = numpy_traversal(modes, steps)
     reference = np.asarray(vm(p)[1]).ravel()
     print(f"NumPy loop vs VM: max |difference| / max |v| = {rel_error(v_np, reference):.1e} (Woodbury vs dense solve)")
     rows = []
     rows.append(("NumPy loop (Eq. 20, dense solve)", *per_call(lambda: numpy_traversal(modes, steps), budget)))
-    rows.append(("CasADi VM, time + deflection", *per_call(lambda: vm(p), budget)))
-    rows.append(("CasADi VM, all CSV outputs", *per_call(lambda: vm_csv(p), budget)))
+    print(f"layout 'split' vs 'step' in the VM: max relative difference {rel_error(vm_split(p)[1], vm(p)[1]):.1e}")
+    rows.append(("CasADi VM (layout split), time + deflection", *per_call(lambda: vm_split(p), budget)))
+    rows.append(("CasADi VM (layout split), all CSV outputs", *per_call(lambda: vm_csv_split(p), budget)))
     lib, gen_s, wall_s, cpu_s, size = compile_timed(vm, flags)
     lib_csv = codegen.compile_function(vm_csv, flags=flags)
     print(f"compiled vs VM: max relative difference {rel_error(np.asarray(lib(p)[1]), reference):.1e} "
