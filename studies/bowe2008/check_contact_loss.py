@@ -9,6 +9,10 @@ written without symbeam's derivation or integrator:
    time-varying matrices at t_{n+1} (as symbeam) or at t_n;
 2. the finite element form of Eq. 33: Hermite cubic elements, consistent mass.
 
+Loop 2 is also the independent check of symbeam's finite element model (FiniteElementBasis
+through the one coupling, as ``symbeam reproduce bowe2008`` runs it): with 10 elements the two
+F / (Mw g) histories agree to 3e-12 (tests/regression/test_bowe2008.py asserts 1e-9).
+
 Fixed-free cantilever of Akin & Mofid, Mw = 2629 kg, full model, 50.8 m/s. Run:
 
     python studies/bowe2008/check_contact_loss.py
