@@ -353,7 +353,8 @@ def _write_rows(path: Path, header: list[str], rows: list[list]) -> Path:
 
 
 def _markdown_table(header: list[str], rows: list[list[str]]) -> str:
-    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    lines = ["| " + " | ".join(str(h).replace("|", "\\|") for h in header) + " |",
+             "|" + "|".join("---" for _ in header) + "|"]
     lines += ["| " + " | ".join(str(c).replace("|", "\\|") for c in row) + " |" for row in rows]
     return "\n".join(lines) + "\n"
 
@@ -648,7 +649,7 @@ def _comparison_rows(runs: Runs, converged: dict[str, float] | None,
     quick = converged is None
 
     def c(model, key, digits=4):
-        if quick and key not in ("omega_1", "beta_1"):
+        if quick:
             return "(quick run: see convergence.md)"
         return _fmt(conv[model].get(key), digits)
 
@@ -669,16 +670,17 @@ def _comparison_rows(runs: Runs, converged: dict[str, float] | None,
     def conv_intervals(model):
         if quick:
             return c(model, "loss2_start")
-        return f"{c(model, 'loss_start')}-{c(model, 'loss_end')}, {c(model, 'loss2_start')}-{c(model, 'loss2_end')}"
+        t = conv[model]
+        return f"{t['loss_start']:.5f}-{t['loss_end']:.5f}, {t['loss2_start']:.5f}-{t['loss2_end']:.5f}"
 
     static_tip = float(static_free_end_deflection(case5, _weight(case5), case5.beam.length))
     # (label, paper, value -> text, value -> difference text, converged key or (model -> text), note)
     specs = [
         ("omega_1 [rad/s]", f"{PAPER['omega_1']}", lambda v: f"{v['omega_1']:.4f}",
-         lambda v: pct(v["omega_1"], PAPER["omega_1"]), "omega_1",
+         lambda v: pct(v["omega_1"], PAPER["omega_1"]), lambda model: f"{conv[model]['omega_1']:.4f}",
          f"modal: exact; FE: {FE_ELEMENTS} elements (converged column: {ELEMENTS_GRID[-1]} elements)"),
         ("first root beta_1 [-]", f"{PRINTED_FIRST_ROOT:.6f}", lambda v: f"{v['beta_1']:.10f}",
-         lambda v: pct(v["beta_1"], PRINTED_FIRST_ROOT), "beta_1",
+         lambda v: pct(v["beta_1"], PRINTED_FIRST_ROOT), lambda model: f"{conv[model]['beta_1']:.10f}",
          f"printed root is a misprint: residual {_residual(PRINTED_FIRST_ROOT):.1e} vs "
          f"{_residual(modal['beta_1']):.1e}; FE: L (omega_1^2 m / EI)^(1/4)"),
         ("Fig. 5a free-end deflection at T (its extreme) [m]", "roughly -0.4 to -0.5",
@@ -893,13 +895,13 @@ def _model_differences(runs: Runs, study: dict | None, paper: list[dict], fine: 
             f"modes and in elements) and the contact force within {pct(fine_contact)}. The differences at the "
             "paper's setting are each model's own discretisation error, not a difference between the models: "
             f"Fig. 9b ends at {modal['9b_end']:.4f} m (modal) and {fe['9b_end']:.4f} m (FE), converged "
-            f"{_fmt(conv['9b_end'], 5)} m and {_fmt(fe_conv['9b_end'], 5)} m; Fig. 6a at {modal['6a_end']:.4f} m "
-            f"and {fe['6a_end']:.4f} m, converged {_fmt(conv['6a_end'], 5)} m (48 modes) and "
-            f"{_fmt(fe_conv['6a_end'], 5)} m (80 elements), both still approaching about "
+            f"{conv['9b_end']:.5f} m and {fe_conv['9b_end']:.5f} m; Fig. 6a at {modal['6a_end']:.4f} m "
+            f"and {fe['6a_end']:.4f} m, converged {conv['6a_end']:.5f} m (48 modes) and "
+            f"{fe_conv['6a_end']:.5f} m (80 elements), both still approaching about "
             f"{_fmt(extrapolated('rows'), 4)} m (modal) or {_fmt(extrapolated('fe_rows'), 4)} m (FE), "
             "extrapolated. The first F < 0 interval converges to "
-            f"{_fmt(conv['loss_start'], 4)}-{_fmt(conv['loss_end'], 4)} s (modal) and "
-            f"{_fmt(fe_conv['loss_start'], 4)}-{_fmt(fe_conv['loss_end'], 4)} s (FE).\n")
+            f"{conv['loss_start']:.5f}-{conv['loss_end']:.5f} s (modal) and "
+            f"{fe_conv['loss_start']:.5f}-{fe_conv['loss_end']:.5f} s (FE).\n")
         grow = [study["fe_grid"]["9b_min_force"][(n, FE_STEPS_GRID[-1])] for n in ELEMENTS_GRID]
         text.append(
             "- **The free-fixed full contact force grows without bound in elements too**: least F / (Mw g) "
@@ -1106,12 +1108,12 @@ def _fe_convergence_markdown(fe_grid: dict[str, dict], fe_rows: list[dict], moda
                       f"{gap:+.3g} ({100 * gap / abs(m):+.2g} %)" if m else "-"])
     seq_head = (["quantity"] + [f"{n} el., {FE_STEPS_GRID[0]} steps" for n in ELEMENTS_GRID]
                 + [f"{n} el., {s_ref} steps" for n in ELEMENTS_GRID]
-                + [f"{n_ref} el., {s} steps" for s in FE_STEPS_GRID[:-1]])
+                + [f"{n_ref} el., {s} steps" for s in FE_STEPS_GRID[1:-1]])
     seq = []
     for r in fe_rows:
         coarse = [fe_grid[r["key"]][(n, FE_STEPS_GRID[0])] for n in ELEMENTS_GRID]
         seq.append([r["key"]] + [_fmt(v, 6) for v in coarse] + [_fmt(v, 6) for v in r["in_sizes"]]
-                   + [_fmt(v, 6) for v in r["in_steps"][:-1]])
+                   + [_fmt(v, 6) for v in r["in_steps"][1:-1]])
     return "".join([
         "\n## Finite element model\n\n",
         f"The same quantities with {', '.join(map(str, ELEMENTS_GRID))} Hermite cubic elements at "
