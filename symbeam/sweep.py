@@ -87,7 +87,8 @@ def _solve_option(system: System) -> str:
 
     The structured solve (Woodbury) costs a k x k capacitance system for k axles with
     inertia; once k exceeds the number of coordinates n, the dense n x n solve is cheaper
-    (HSLM-A1 as 50 moving masses on 6 modes: 0.36 s against 1.8 s per passage). Systems
+    (HSLM-A1 as 50 moving masses on 6 modes, 500 steps: 0.09 s against 0.41 s per
+    passage, ``studies/benchmarks/bench_trains.py``; the same numbers to 1e-15). Systems
     whose structural matrices are not the basis's own (an attached damper) need it.
     """
     if getattr(system.basis, "requires_dense_solve", False):
@@ -97,12 +98,14 @@ def _solve_option(system: System) -> str:
 
 
 def sweep_function(system: System, points=None, *, steps: int = 500, after_exit_steps: int = 0,
-                   beta: float = 0.25, gamma: float = 0.5, solve: str | None = None) -> ca.Function:
+                   beta: float = 0.25, gamma: float = 0.5, solve: str | None = None,
+                   contact_force: bool = True) -> ca.Function:
     """p -> (deflection_min, deflection_max, acceleration_peak, contact_force_min) for one traversal.
 
     ``deflection_min`` and ``deflection_max`` (m) and ``acceleration_peak`` (max |a|,
     m/s^2) have one row per point; ``contact_force_min`` (N) is the smallest contact
-    force of the axles with inertia while on the beam (+inf if there are none). Built
+    force of the axles with inertia while on the beam (+inf if there are none, or if
+    ``contact_force`` is False: it costs about as much as the traversal itself). Built
     once per (points, steps, ...) and cached on the system; ``solve`` defaults to the
     cheaper of the structured and dense Newmark solves.
     """
@@ -110,7 +113,7 @@ def sweep_function(system: System, points=None, *, steps: int = 500, after_exit_
     steps = check_integer("steps", steps, 1)
     after_exit_steps = check_integer("after_exit_steps", after_exit_steps, 0)
     solve = _solve_option(system) if solve is None else solve
-    key = ("sweep", points, steps, after_exit_steps, float(beta), float(gamma), solve)
+    key = ("sweep", points, steps, after_exit_steps, float(beta), float(gamma), solve, bool(contact_force))
     if key in system._functions:
         return system._functions[key]
     traversal = newmark_function(system, steps, after_exit_steps=after_exit_steps, beta=beta, gamma=gamma,
@@ -127,18 +130,34 @@ def sweep_function(system: System, points=None, *, steps: int = 500, after_exit_
     v_max = ca.vertcat(*[ca.mmax(v[j, :]) for j in range(len(points))])
     a_peak = ca.vertcat(*[ca.mmax(ca.fabs(a[j, :])) for j in range(len(points))])
     inertial = [k for k, axle in enumerate(system.axles) if getattr(axle, "has_inertia", False)]
-    if inertial:
-        _, on, _, force = system.axle_outputs.map(samples)(time_, q, qd, qdd, p)
-        rows_f = ca.vertcat(*[force[k, :] for k in inertial])
-        rows_on = ca.vertcat(*[on[k, :] for k in inertial])
-        # off the beam a wheel rolls on rigid ground: those samples do not count
-        f_min = ca.mmin(ca.if_else(rows_on > 0.5, rows_f, ca.inf))
+    if inertial and contact_force:
+        f_min = ca.mmin(_contact_rows(system, inertial, [time_, q, qd, qdd, p], samples))
     else:
         f_min = ca.MX(ca.inf)
     f = ca.Function("sweep_peaks", [p], [v_min, v_max, a_peak, f_min], ["p"],
                     ["deflection_min", "deflection_max", "acceleration_peak", "contact_force_min"])
     system._functions[key] = f
     return f
+
+
+def _contact_rows(system: System, inertial: list[int], args: list, samples: int) -> ca.MX:
+    """Contact forces F_k (N) of the axles ``inertial`` at every sample, +inf while off the beam.
+
+    The SX expression (``System.axle_outputs``, common subexpressions merged) is evaluated
+    on whole rows of samples at once, as the Newmark split does for its own table (the
+    same operations as a ``map`` over the samples, several times faster); a ``map`` if
+    that evaluation does not apply.
+    """
+    t, q, qd, qdd, p = system.axle_outputs.sx_in()
+    _, on, _, force = system.axle_outputs(t, q, qd, qdd, p)
+    # off the beam a wheel rolls on rigid ground: those samples do not count
+    masked = ca.vertcat(*[ca.if_else(on[k] > 0.5, force[k], ca.inf) for k in inertial])
+    contact = ca.Function("contact_forces", [t, q, qd, qdd, p], [ca.cse(masked)])
+    try:
+        from .integrate.newmark import _rows
+        return _rows(contact, args, [samples])[0]
+    except (ImportError, NotImplementedError):
+        return contact.map(samples)(*args)
 
 
 @dataclass
@@ -350,7 +369,7 @@ def _static(system: System, points, p) -> np.ndarray:
 
 def sweep(system: System, speeds, points=None, *, steps: int = 500, after_exit_steps: int | None = None,
           beta: float = 0.25, gamma: float = 0.5, solve: str | None = None, chunk: int = CHUNK,
-          params=None, labels: Sequence[str] | None = None,
+          params=None, labels: Sequence[str] | None = None, contact_force: bool = True,
           progress: Callable[[int, int, float], None] | None = None) -> SweepResult:
     """Run ``system`` at each of ``speeds`` (m/s) and collect peaks, DAF, acceleration and contact force.
 
@@ -377,6 +396,8 @@ def sweep(system: System, speeds, points=None, *, steps: int = 500, after_exit_s
         Parameter vector for everything but the speed (default: the system's).
     labels
         Point labels for the column names (default: x as written by :func:`symbeam.cases.point_label`).
+    contact_force
+        Compute the minimum contact force (axles with inertia); False skips it (faster).
     progress
         Called after each chunk with (speeds done, speeds in all, seconds so far); by
         default an INFO line on the ``symbeam`` logger when there is more than one chunk.
@@ -399,7 +420,7 @@ def sweep(system: System, speeds, points=None, *, steps: int = 500, after_exit_s
         fastest[speed_row] = speeds.max()
         after_exit_steps = _after_exit_steps(system, steps, fastest)
     f = sweep_function(system, points, steps=steps, after_exit_steps=after_exit_steps, beta=beta, gamma=gamma,
-                       solve=solve)
+                       solve=solve, contact_force=contact_force)
     width = min(chunk, speeds.size)
     mapped = f.map(width)
     columns = np.repeat(p0[:, None], speeds.size, axis=1)
@@ -424,7 +445,7 @@ def sweep(system: System, speeds, points=None, *, steps: int = 500, after_exit_s
             raise SolverError("newmark", f"non-finite {name} at speed {speeds[int(np.argmax(bad))]:.6g} m/s")
     inertial = any(getattr(a, "has_inertia", False) for a in system.axles)
     contact = None
-    if inertial:
+    if inertial and contact_force:
         contact = f_min.ravel()
         bad = ~np.isfinite(contact)
         if bad.any():
