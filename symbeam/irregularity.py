@@ -251,8 +251,9 @@ def iso8608_profile(road_class: str, length: float, seed: int, *, lowest: float 
     sum of ``components`` cosines at spatial frequencies n_i evenly spaced on [``lowest``,
     ``highest``] (cycle/m; ISO 8608's band is 0.011 to 2.83), amplitudes
     sqrt(2 G_d(n_i) dn) and phases uniform on [0, 2 pi) drawn with ``seed``
-    (``numpy.random.default_rng``), tabulated every ``spacing`` m (default: a tenth of the
-    shortest wavelength, at most L / 200) and interpolated. ``zero_ends`` subtracts the
+    (``numpy.random.default_rng``), tabulated every ``spacing`` m (default: a twentieth of the
+    shortest wavelength, at most L / 200; the B-spline's r'' is then within ~1 % at the
+    shortest wavelength) and interpolated. ``zero_ends`` subtracts the
     line through the end values so that r(0) = r(L) = 0 (the wheel meets no step at the
     entry or the exit; this removes part of the longest wavelengths' content).
     """
@@ -267,7 +268,7 @@ def iso8608_profile(road_class: str, length: float, seed: int, *, lowest: float 
         raise InputError("irregularity.highest", highest, f"a spatial frequency > lowest = {lowest:g} cycle/m")
     if not is_integer(components) or components < 1:
         raise InputError("irregularity.components", components, "an integer >= 1")
-    dx = min(0.1 / highest, length / 200) if spacing is None else check_positive("irregularity.spacing", spacing, "m")
+    dx = min(0.05 / highest, length / 200) if spacing is None else check_positive("irregularity.spacing", spacing, "m")
     rng = np.random.default_rng(int(seed))
     dn = (highest - lowest) / components
     n = lowest + (np.arange(components) + 0.5) * dn
