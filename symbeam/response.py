@@ -202,6 +202,15 @@ class Response:
         """True where the axle is on the beam."""
         return self._axle_outputs()[1][axle] > 0.5
 
+    def deflection_under(self, axle: int = 0) -> np.ndarray:
+        """v(X_k(t), t): the beam's deflection under the axle while it is on the beam, 0 off it (m)."""
+        x = self.wheel_position(axle)
+        on = self.on_beam(axle)
+        length = float(self.p[self.system.parameter_names.index("length")])
+        f = self.system.field.map(self.n_samples)
+        v = np.asarray(f(np.where(on, np.clip(x, 0, length), 0.5 * length)[None, :], self.q, self.p)[0]).ravel()
+        return np.where(on, v, 0.0)
+
     def wheel_acceleration(self, axle: int = 0) -> np.ndarray:
         """d2Y/dt2 of the wheel (m/s^2); for a moving force, of the beam point under it."""
         return self._axle_outputs()[2][axle]
