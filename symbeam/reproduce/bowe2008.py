@@ -1221,7 +1221,7 @@ def _plot_fe_convergence(fe_grid: dict[str, dict], fe_rows: list[dict], modal_gr
 
 # -- the study --------------------------------------------------------------------------------
 def reproduce(out: Path, *, quick: bool = False) -> list[Path]:
-    """Write Table 1, Figs. 5-10, the comparison and (unless ``quick``) the convergence study into ``out``.
+    """Write Table 1, Figs. 5-10 and 12, the comparison and (unless ``quick``) the convergence study into ``out``.
 
     Parameters
     ----------
@@ -1243,6 +1243,8 @@ def reproduce(out: Path, *, quick: bool = False) -> list[Path]:
     written = _write_table1(runs, out)
     written += _figures(runs, out)
     written += _case_outputs(runs, out)
+    from .olsson import figure12  # Fig. 12: Olsson's two-mass vehicle, DAF vs speed ratio
+    written += figure12(out)
     study = None
     if not quick:
         paths, study = _write_convergence(runs, out)

@@ -156,7 +156,7 @@ def test_reproduce_quick_writes_every_file(tmp_path):
     figures = ["fig5a", "fig5b", "fig6a", "fig6b", "fig7", "fig9a", "fig9b", "fig10a", "fig10b", "fig10c"]
     expected = {f"{f}.{ext}" for f in figures for ext in ("png", "csv")}
     expected |= {"table1.md", "table1.csv", "comparison.md", "comparison.csv", "comparison_curves.csv",
-                 "fig7_contact_loss.csv"}
+                 "fig7_contact_loss.csv", "fig12_olsson.png", "fig12_olsson.csv"}
     expected |= {f"runs/{name}/{f}" for name in bowe2008.CASE_NAMES for f in ("response.csv", "summary.json")}
     assert expected <= names
     for name in names:
