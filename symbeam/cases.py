@@ -20,6 +20,22 @@ Schema (SI units; optional fields show their default)::
     force = 25790.0                # N, > 0 (moving_force only; give force or mass, not both)
     inertia = "full"               # full | local (moving_mass only)
 
+    [vehicle]                      # a wheel on a contact spring
+    type = "sprung_wheel"
+    mass = 2629.0                  # wheel mass, kg, > 0
+    contact_law = "hertz"          # linear (F = k delta) | hertz (F = C_H delta^1.5)
+    hertz_coefficient = 1e11       # N/m^1.5, > 0 (hertz only); or contact_stiffness = 1e9 (N/m, linear only)
+    separation = true              # true: the wheel may fly (F = 0 in tension) | false: the spring also pulls
+
+    [vehicle]                      # Olsson's two-mass vehicle: a wheel in contact carrying a body
+    type = "two_mass"
+    wheel_mass = 5757.5            # kg, > 0
+    body_mass = 23030.0            # kg, > 0
+    suspension_stiffness = 2.306e6 # N/m, > 0
+    suspension_damping = 5.76e4    # N s/m, >= 0 (default 0)
+    inertia = "full"               # full | local (the wheel's acceleration)
+    initial = "static"             # static (body in equilibrium on its spring at entry) | zero (spring unstretched)
+
     [vehicle]                      # a train: a named one ...
     type = "train"
     name = "HSLM-A1"               # HSLM-A1 .. HSLM-A10 (EN 1991-2, Annex E; see symbeam.trains)
@@ -32,6 +48,21 @@ Schema (SI units; optional fields show their default)::
     offset = 0.0                   # m behind the leading axle, >= 0 (the smallest must be 0)
     force = 170e3                  # N, > 0: a moving force; or mass = ... (kg, > 0): a moving mass
     # inertia = "full"             # full | local (with mass only)
+
+    [irregularity]                 # optional: a vertical track profile r(x) under every wheel (m)
+    type = "sine"                  # sine | step | ramp | csv | iso8608
+    amplitude = 0.001              # m (sine)
+    wavelength = 2.5               # m, > 0 (sine)
+    phase = 0.0                    # rad (sine, default 0)
+    # height = 0.002               # m (step, ramp)
+    # position = 12.5              # m (step); transition = 0.2 (m, >= 0, default 0: sharp)
+    # start = 12.0                 # m (ramp); length = 1.0 (m, > 0)
+    # file = "profile.csv"         # csv: columns position (m), height (m); relative to the case file
+    # interpolation = "bspline"    # bspline | linear (csv, iso8608; default bspline)
+    # scale = 1.0                  # factor on the heights (csv, default 1)
+    # class = "B"                  # iso8608: A .. H; seed = 1 (integer >= 0, required)
+    # lowest = 0.011               # iso8608: spatial frequency band, cycle/m (defaults 0.011, 2.83)
+    # highest = 2.83
 
     [motion]
     speed = 50.8                   # entry speed, m/s, > 0
@@ -86,7 +117,17 @@ from .errors import InputError
 from .integrate import METHODS
 from .motion import Motion
 from .system import GRAVITY, System, build_system
-from .vehicles import INERTIA, MovingForce, MovingMass, as_axles
+from .vehicles import (
+    AXLE_TYPES,
+    CONTACT_LAWS,
+    INERTIA,
+    INITIAL_STATES,
+    MovingForce,
+    MovingMass,
+    SprungWheel,
+    TwoMassVehicle,
+    as_axles,
+)
 
 __all__ = ["Case", "SolverSettings", "load_case", "parse_case", "point_label", "SCHEMA", "MAX_HISTORY_VALUES"]
 
@@ -94,16 +135,29 @@ _MISSING = InputError.MISSING  # type: ignore[attr-defined]
 
 #: allowed keys per section (top level: None)
 SCHEMA: dict[str | None, tuple[str, ...]] = {
-    None: ("name", "description", "gravity", "beam", "vehicle", "motion", "model", "solver", "output"),
+    None: ("name", "description", "gravity", "beam", "vehicle", "irregularity", "motion", "model", "solver",
+           "output"),
     "beam": ("length", "youngs_modulus", "second_moment", "mass_per_length", "supports", "damping_ratio"),
-    "vehicle": ("type", "mass", "force", "inertia", "name", "as", "axles"),
+    "vehicle": ("type", "mass", "force", "inertia", "name", "as", "axles", "contact_law", "contact_stiffness",
+                "hertz_coefficient", "separation", "wheel_mass", "body_mass", "suspension_stiffness",
+                "suspension_damping", "initial"),
+    "irregularity": ("type", "amplitude", "wavelength", "phase", "height", "position", "transition", "start", "length",
+                     "file", "interpolation", "scale", "class", "seed", "lowest", "highest"),
     "motion": ("speed", "acceleration", "after_exit"),
     "model": ("basis", "modes"),
     "solver": ("method", "steps", "beta", "gamma", "rtol", "atol"),
     "output": ("points",),
 }
-SECTIONS = ("beam", "vehicle", "motion", "model", "solver", "output")
-VEHICLE_TYPES = ("moving_mass", "moving_force", "train")
+SECTIONS = ("beam", "vehicle", "irregularity", "motion", "model", "solver", "output")
+VEHICLE_TYPES = ("moving_mass", "moving_force", "train", "sprung_wheel", "two_mass")
+#: keys of [vehicle] that only a sprung wheel or a two-mass vehicle has
+_WHEEL_KEYS = {"sprung_wheel": ("contact_law", "contact_stiffness", "hertz_coefficient", "separation"),
+               "two_mass": ("wheel_mass", "body_mass", "suspension_stiffness", "suspension_damping", "initial")}
+IRREGULARITY_TYPES = ("sine", "step", "ramp", "csv", "iso8608")
+#: keys of [irregularity] per type (besides type)
+_IRREGULARITY_KEYS = {"sine": ("amplitude", "wavelength", "phase"), "step": ("height", "position", "transition"),
+                      "ramp": ("height", "start", "length"), "csv": ("file", "interpolation", "scale"),
+                      "iso8608": ("class", "seed", "lowest", "highest", "interpolation")}
 #: keys of [vehicle] that only a train has
 _TRAIN_KEYS = ("name", "as", "axles")
 BASES = ("modal",)
@@ -342,6 +396,7 @@ class Case:
     name: str = "case"
     description: str = ""
     source: str | None = None
+    irregularity: object = None  #: a symbeam.irregularity.Profile or None
 
     def __post_init__(self) -> None:
         if isinstance(self.beam, Beam) and isinstance(self.points, (list, tuple)) and not self.points:
@@ -356,8 +411,9 @@ class Case:
 
         if not isinstance(self.beam, Beam):
             raise InputError("beam", _shown(self.beam), "a symbeam.Beam")
-        if not isinstance(self.vehicle, (MovingForce, MovingMass, list, tuple)):
-            raise InputError("vehicle", _shown(self.vehicle), "a MovingForce, a MovingMass or a sequence of them")
+        if not isinstance(self.vehicle, (*AXLE_TYPES, list, tuple)):
+            raise InputError("vehicle", _shown(self.vehicle), "a MovingForce, a MovingMass, a SprungWheel, a "
+                             "TwoMassVehicle or a sequence of them")
         self.vehicle = as_axles(self.vehicle)
         if not isinstance(self.motion, Motion):
             raise InputError("motion", _shown(self.motion), "a symbeam.Motion")
@@ -398,6 +454,14 @@ class Case:
         for axle in self.vehicle:
             if isinstance(axle, MovingMass) and not math.isfinite(axle.mass * self.gravity):
                 raise InputError("vehicle.mass", axle.mass, "a value with mass * gravity finite (N)")
+            if isinstance(axle, (SprungWheel, TwoMassVehicle)) and not math.isfinite(axle.mass * self.gravity):
+                key = "mass" if isinstance(axle, SprungWheel) else "body_mass"
+                raise InputError(f"vehicle.{key}", getattr(axle, key), "a value with mass * gravity finite (N)")
+        if self.irregularity is not None:
+            from .irregularity import Profile, check_profile
+            if not isinstance(self.irregularity, Profile):
+                raise InputError("irregularity", _shown(self.irregularity), "a symbeam.irregularity.Profile or None")
+            check_profile(self.irregularity, self.vehicle, length)
         travel = length + max(a.offset for a in self.vehicle)
         # Motion.check_exits squares the speed with **: it must neither underflow (0 / 0 when
         # a = 0) nor overflow (OverflowError)
@@ -433,6 +497,13 @@ class Case:
                              f"(samples x modes <= {MAX_HISTORY_VALUES:g}; the time step is {step:.6g} s)")
         if solver.method == "newmark":
             limit = newmark_stability_limit(solver.beta, solver.gamma, beam.damping_ratio)
+            for axle in self.vehicle:
+                if math.isfinite(limit) and isinstance(axle, SprungWheel):
+                    if axle.contact_law == "hertz":
+                        raise InputError("solver.beta", solver.beta, f"a value >= gamma / 2 = {solver.gamma / 2:g} "
+                                         "with a Hertzian contact (its stiffness grows with the compression: no "
+                                         "stability limit holds for a conditionally stable scheme)")
+                    omega_max = max(omega_max, math.sqrt(axle.stiffness / axle.mass))  # wheel on its spring
             if omega_max * step > limit:
                 fewest = math.ceil(omega_max * exit_time / limit)
                 raise InputError("solver.steps", solver.steps,
@@ -442,7 +513,8 @@ class Case:
 
     def build_system(self) -> System:
         """The symbolic system of this case (see :func:`symbeam.system.build_system`)."""
-        return build_system(self.beam, self.vehicle, self.motion, modes=self.modes, gravity=self.gravity)
+        return build_system(self.beam, self.vehicle, self.motion, modes=self.modes, gravity=self.gravity,
+                            irregularity=self.irregularity)
 
     def run(self, system: System | None = None):
         """Build (unless given) and integrate; returns a :class:`~symbeam.response.Response`."""
@@ -570,8 +642,15 @@ def parse_case(data: dict, source: str | None = None) -> Case:
     for key in _TRAIN_KEYS:
         if kind != "train" and key in v:
             raise InputError(f"vehicle.{key}", _shown(v[key]), f"no {key} for a {kind}", hint="or type = \"train\"")
+    for owner, keys in _WHEEL_KEYS.items():
+        for key in keys:
+            if kind != owner and key in v:
+                raise InputError(f"vehicle.{key}", _shown(v[key]), f"no {key} for a {kind}",
+                                 hint=f"or type = \"{owner}\"")
     if kind == "train":
         axles = _train_axles(v, gravity)
+    elif kind in _WHEEL_KEYS:
+        axle = _wheel_axle(kind, v)
     elif kind == "moving_mass":
         if "force" in v:
             raise InputError("vehicle.force", _shown(v["force"]), "no force for a moving_mass (give its mass, kg)",
@@ -596,6 +675,8 @@ def parse_case(data: dict, source: str | None = None) -> Case:
     if kind != "train":
         axles = (axle,)
 
+    irregularity = _irregularity(data["irregularity"], source, beam.length) if "irregularity" in data else None
+
     m = data["motion"]
     motion = Motion(speed=_number(m, "motion", "speed", unit="m/s", positive=True),
                     acceleration=_number(m, "motion", "acceleration", 0.0, unit="m/s^2"),
@@ -619,7 +700,86 @@ def parse_case(data: dict, source: str | None = None) -> Case:
         _check_point(k, x, beam.length)
     return Case(beam=beam, vehicle=axles, motion=motion, modes=modes, basis=basis, solver=solver,
                 points=tuple(float(x) for x in raw), point_labels=tuple(point_label(x) for x in raw),
-                gravity=gravity, name=name, description=description, source=source)
+                gravity=gravity, name=name, description=description, source=source, irregularity=irregularity)
+
+
+def _wheel_axle(kind: str, v: dict):
+    """The axle of ``[vehicle] type = "sprung_wheel"`` or ``"two_mass"``."""
+    if kind == "sprung_wheel":
+        for key, why in (("force", "give its mass, kg"), ("inertia", "its acceleration is its own coordinate's")):
+            if key in v:
+                raise InputError(f"vehicle.{key}", _shown(v[key]), f"no {key} for a sprung_wheel ({why})")
+        law = _choice(v, "vehicle", "contact_law", CONTACT_LAWS)
+        given, other = ("contact_stiffness", "hertz_coefficient") if law == "linear" else \
+            ("hertz_coefficient", "contact_stiffness")
+        if other in v:
+            raise InputError(f"vehicle.{other}", _shown(v[other]), f"no {other} with contact_law = {law!r}",
+                             hint=f"give {given}")
+        unit = "N/m" if law == "linear" else "N/m^1.5"
+        value = _number(v, "vehicle", given, unit=unit, positive=True)
+        separation = v.get("separation", _MISSING)
+        if not isinstance(separation, bool):
+            raise InputError("vehicle.separation", _shown(separation), "true or false" +
+                             ("; the key is required" if separation is _MISSING else ""))
+        return SprungWheel(_number(v, "vehicle", "mass", unit="kg", positive=True), law,
+                           stiffness=value if law == "linear" else None,
+                           hertz_coefficient=value if law == "hertz" else None, separation=separation)
+    for key in ("mass", "force"):
+        if key in v:
+            raise InputError(f"vehicle.{key}", _shown(v[key]), f"no {key} for a two_mass vehicle",
+                             hint="give wheel_mass and body_mass (kg)")
+    return TwoMassVehicle(_number(v, "vehicle", "wheel_mass", unit="kg", positive=True),
+                          _number(v, "vehicle", "body_mass", unit="kg", positive=True),
+                          _number(v, "vehicle", "suspension_stiffness", unit="N/m", positive=True),
+                          _number(v, "vehicle", "suspension_damping", 0.0, unit="N s/m", nonnegative=True),
+                          inertia=_choice(v, "vehicle", "inertia", INERTIA, "full"),
+                          initial=_choice(v, "vehicle", "initial", INITIAL_STATES, "static"))
+
+
+def _irregularity(r: dict, source: str | None, length: float):
+    """The profile of an ``[irregularity]`` section (see the module docstring); ISO 8608 over [0, length] (m)."""
+    from .irregularity import (
+        INTERPOLATIONS,
+        ISO8608_CLASSES,
+        RampProfile,
+        SineProfile,
+        StepProfile,
+        TabulatedProfile,
+        iso8608_profile,
+    )
+    kind = _choice(r, "irregularity", "type", IRREGULARITY_TYPES)
+    for key in r:
+        if key != "type" and key not in _IRREGULARITY_KEYS[kind]:
+            owners = [k for k, keys in _IRREGULARITY_KEYS.items() if key in keys]
+            raise InputError(f"irregularity.{key}", _shown(r[key]), f"no {key} for type = {kind!r} (its keys: "
+                             + ", ".join(_IRREGULARITY_KEYS[kind]) + ")",
+                             hint=f"{key} belongs to type = {owners[0]!r}" if owners else None)
+
+    def number(key, default=_MISSING, **kw):
+        return _number(r, "irregularity", key, default, unit=kw.pop("unit", "m"), **kw)
+
+    if kind == "sine":
+        return SineProfile(number("amplitude"), number("wavelength", positive=True),
+                           number("phase", 0.0, unit="rad"))
+    if kind == "step":
+        return StepProfile(number("height"), number("position"), number("transition", 0.0, nonnegative=True))
+    if kind == "ramp":
+        return RampProfile(number("height"), number("start"), number("length", positive=True))
+    interpolation = _choice(r, "irregularity", "interpolation", INTERPOLATIONS, "bspline")
+    if kind == "csv":
+        path = r.get("file", _MISSING)
+        if not isinstance(path, str) or not path:
+            raise InputError("irregularity.file", _shown(path), "a path to a CSV file (relative to the case file)"
+                             + ("; the key is required" if path is _MISSING else ""))
+        full = Path(path) if Path(path).is_absolute() or source is None else Path(source).parent / path
+        return TabulatedProfile.from_csv(full, interpolation, number("scale", 1.0, unit="-"))
+    road = _choice(r, "irregularity", "class", tuple(ISO8608_CLASSES))
+    if "seed" not in r:
+        raise InputError("irregularity.seed", _MISSING, "an integer >= 0; the key is required")
+    seed = _check_integer("irregularity.seed", r["seed"], low=0)
+    return iso8608_profile(road, length, seed,
+                           lowest=number("lowest", 0.011, unit="cycle/m", positive=True),
+                           highest=number("highest", 2.83, unit="cycle/m", positive=True), interpolation=interpolation)
 
 
 def _train_axles(v: dict, gravity: float) -> tuple:

@@ -3,8 +3,13 @@
 ``response.csv`` has one column per quantity, named ``<quantity> [<unit>]``:
 ``time [s]``, ``wheel position [m]``, then for each output point ``deflection x=<x> [m]``
 and ``bending moment x=<x> [N m]`` (x as written in the case file), then, for an axle with
-inertia, ``wheel acceleration [m/s2]`` and ``contact force [N]``. With several axles the
-axle quantities are numbered: ``wheel position 1 [m]``, ``contact force 2 [N]``.
+inertia, ``wheel acceleration [m/s2]`` and ``contact force [N]``; for a sprung wheel also
+``wheel displacement [m]`` (its own coordinate w, from its rest on its spring) and
+``contact compression [m]`` (delta, < 0 in flight); for a two-mass vehicle
+``body displacement [m]`` (from the body's static equilibrium on rigid, level ground). With
+several axles the axle quantities are numbered: ``wheel position 1 [m]``, ``contact force 2 [N]``.
+``contact_loss`` in the summary: for a sprung wheel its flights (compression < 0), for a
+rigid contact the intervals where its force is negative.
 ``summary.json`` holds the case name, method, steps, exit time, natural frequencies,
 per-point extremes, contact-loss intervals and the parameter values used.
 """
@@ -19,6 +24,7 @@ import casadi
 import numpy as np
 
 from .response import Response
+from .vehicles import SprungWheel, TwoMassVehicle
 
 __all__ = ["response_columns", "write_csv", "summary", "write_summary"]
 
@@ -41,6 +47,11 @@ def response_columns(response: Response, points, labels=None) -> dict[str, np.nd
         if axle.has_inertia:
             cols[_axle_name("wheel acceleration", "m/s2", k, n)] = response.wheel_acceleration(k)
             cols[_axle_name("contact force", "N", k, n)] = response.contact_force(k)
+        if isinstance(axle, SprungWheel):
+            cols[_axle_name("wheel displacement", "m", k, n)] = response.vehicle_displacement(k)
+            cols[_axle_name("contact compression", "m", k, n)] = response.compression(k)
+        elif isinstance(axle, TwoMassVehicle):
+            cols[_axle_name("body displacement", "m", k, n)] = response.vehicle_displacement(k)
     return cols
 
 

@@ -46,7 +46,7 @@ from .errors import InputError
 from .validation import check_nonnegative, check_positive, check_real, is_integer
 
 __all__ = ["Profile", "SineProfile", "StepProfile", "RampProfile", "TabulatedProfile", "iso8608_profile",
-           "ISO8608_CLASSES", "INTERPOLATIONS"]
+           "check_profile", "ISO8608_CLASSES", "INTERPOLATIONS"]
 
 INTERPOLATIONS = ("bspline", "linear")
 #: ISO 8608 classes: geometric mean of the displacement PSD G_d(n0) at n0 = 0.1 cycle/m (m^3)
@@ -279,3 +279,20 @@ def iso8608_profile(road_class: str, length: float, seed: int, *, lowest: float 
     if zero_ends:
         r = r - (r[0] + (r[-1] - r[0]) * x / length)
     return TabulatedProfile(x, r, interpolation)
+
+
+def check_profile(profile: Profile, axles, length: float) -> None:
+    """Raise InputError unless ``profile`` covers the beam [0, length] (m) and suits the axles' contacts.
+
+    A profile that is not smooth (a sharp step, a ramp, linear interpolation) is refused
+    under wheels in rigid contact (moving masses, two-mass vehicles): see the module docstring.
+    """
+    from .vehicles import MovingMass, TwoMassVehicle
+
+    profile.check_covers(length)
+    rigid = [k for k, a in enumerate(axles) if isinstance(a, (MovingMass, TwoMassVehicle))]
+    if rigid and not profile.smooth:
+        raise InputError("irregularity", profile, "a smooth profile (a step with transition > 0, a sine, a "
+                         "B-spline table) under wheels in rigid contact",
+                         hint=f"axle {rigid[0] + 1} is in rigid contact: a sharp step or a slope kink needs an "
+                              "impulse the model does not have; use a sprung wheel")

@@ -35,7 +35,7 @@ from .coupling import AxleTerms, axle_terms
 from .errors import InputError
 from .motion import Motion
 from .validation import check_positive
-from .vehicles import Axle, MovingForce, MovingMass, TwoMassVehicle, as_axles
+from .vehicles import Axle, MovingForce, MovingMass, as_axles
 
 __all__ = ["System", "build_system", "hand_written_matrices", "GRAVITY"]
 
@@ -267,7 +267,7 @@ def build_system(beam: Beam, vehicle, motion: Motion, *, basis: Basis | None = N
     axle's (``axle.parameters()``, suffixed ``_2``, ``_3`` ... for the second, third axle),
     then the irregularity's. The coordinates are the basis's, then each axle's own.
     """
-    from .irregularity import Profile
+    from .irregularity import Profile, check_profile
 
     axles = as_axles(vehicle)
     gravity = check_positive("gravity", gravity, "m/s^2")
@@ -278,13 +278,7 @@ def build_system(beam: Beam, vehicle, motion: Motion, *, basis: Basis | None = N
     if basis is None:
         basis = ModalBasis(beam.supports, modes)
     if irregularity is not None:
-        irregularity.check_covers(beam.length)
-        rigid = [k for k, a in enumerate(axles) if isinstance(a, (MovingMass, TwoMassVehicle))]
-        if rigid and not irregularity.smooth:
-            raise InputError("irregularity", irregularity, "a smooth profile (a step with transition > 0, a sine, a "
-                             "B-spline table) under wheels in rigid contact",
-                             hint=f"axle {rigid[0] + 1} is in rigid contact: a sharp step or a slope kink needs an "
-                                  "impulse the model does not have; use a sprung wheel")
+        check_profile(irregularity, axles, beam.length)
     names = list(_BEAM_NAMES) + ["gravity", "speed", "acceleration"]
     values = [getattr(beam, n) for n in _BEAM_NAMES] + [gravity, motion.speed, motion.acceleration]
     for k, axle in enumerate(axles):

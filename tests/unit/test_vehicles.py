@@ -146,3 +146,112 @@ def test_vehicle_with_a_damper_runs_dense():
     with_damper = simulate(damped, steps=200, solve="dense")
     assert relative(with_damper.deflection(12.5), bare.deflection(12.5)) < 1e-8
     assert relative(with_damper.vehicle_displacement(0), bare.vehicle_displacement(0)) < 1e-8
+
+
+# -- case files ---------------------------------------------------------------------------------
+BEAM_TABLE = {"length": 25.0, "youngs_modulus": 2.87e9, "second_moment": 2.9, "mass_per_length": 2303.0,
+              "supports": "pinned-pinned"}
+SPRUNG = {"type": "sprung_wheel", "mass": 2000.0, "contact_law": "hertz", "hertz_coefficient": 1e11,
+          "separation": True}
+TWO = {"type": "two_mass", "wheel_mass": 1000.0, "body_mass": 4000.0, "suspension_stiffness": 1e6,
+       "suspension_damping": 1e4, "initial": "zero"}
+
+
+LINEAR = {"type": "sprung_wheel", "mass": 2000.0, "contact_law": "linear", "contact_stiffness": 1e9,
+          "separation": False}
+
+
+def case(vehicle, **sections):
+    from symbeam.cases import parse_case
+    return parse_case({"beam": dict(BEAM_TABLE), "vehicle": dict(vehicle), "motion": {"speed": 30.0}, **sections})
+
+
+def test_case_files_build_the_vehicles():
+    wheel = case(SPRUNG).vehicle[0]
+    assert wheel == SprungWheel(2000.0, "hertz", hertz_coefficient=1e11, separation=True)
+    assert case(LINEAR).vehicle[0] == SprungWheel(2000.0, stiffness=1e9, separation=False)
+    assert case(TWO).vehicle[0] == TwoMassVehicle(1000.0, 4000.0, 1e6, 1e4, initial="zero")
+    assert case({k: v for k, v in TWO.items() if k not in ("suspension_damping", "initial")}).vehicle[0] == \
+        TwoMassVehicle(1000.0, 4000.0, 1e6)
+
+
+@pytest.mark.parametrize("vehicle, field, text", [
+    ({"type": "moving_mass", "mass": 1.0, "contact_law": "linear"}, "vehicle.contact_law", "sprung_wheel"),
+    ({"type": "moving_mass", "mass": 1.0, "body_mass": 1.0}, "vehicle.body_mass", "two_mass"),
+    ({**SPRUNG, "contact_stiffness": 1e9}, "vehicle.contact_stiffness", "hertz_coefficient"),
+    ({k: v for k, v in SPRUNG.items() if k != "separation"}, "vehicle.separation", "required"),
+    ({**SPRUNG, "separation": "yes"}, "vehicle.separation", "true or false"),
+    ({**SPRUNG, "contact_law": "elastic"}, "vehicle.contact_law", "linear, hertz"),
+    ({**SPRUNG, "inertia": "full"}, "vehicle.inertia", "sprung_wheel"),
+    ({**SPRUNG, "wheel_mass": 1.0}, "vehicle.wheel_mass", "two_mass"),
+    ({**TWO, "mass": 1.0}, "vehicle.mass", "wheel_mass"),
+    ({**TWO, "initial": "rest"}, "vehicle.initial", "static, zero"),
+    ({**TWO, "suspension_damping": -1.0}, "vehicle.suspension_damping", ">= 0"),
+    ({**TWO, "separation": True}, "vehicle.separation", "sprung_wheel"),
+])
+def test_bad_vehicle_tables(vehicle, field, text):
+    with pytest.raises(InputError) as info:
+        case(vehicle)
+    assert info.value.field == field and text in str(info.value)
+
+
+def test_irregularity_sections(tmp_path):
+    from symbeam.cases import load_case
+    from symbeam.irregularity import RampProfile, SineProfile, StepProfile, TabulatedProfile
+    sine = case(TWO, irregularity={"type": "sine", "amplitude": 0.001, "wavelength": 2.5}).irregularity
+    assert isinstance(sine, SineProfile) and (sine.amplitude, sine.wavelength, sine.phase) == (0.001, 2.5, 0.0)
+    step = case(SPRUNG, irregularity={"type": "step", "height": 0.002, "position": 12.5}).irregularity
+    assert isinstance(step, StepProfile) and step.transition == 0
+    assert isinstance(case(SPRUNG, irregularity={"type": "ramp", "height": 0.002, "start": 12.0, "length": 1.0})
+                      .irregularity, RampProfile)
+    iso = case(TWO, irregularity={"type": "iso8608", "class": "B", "seed": 4, "highest": 1.0}).irregularity
+    assert isinstance(iso, TabulatedProfile) and iso.positions[-1] == 25.0
+    # a CSV file relative to the case file
+    (tmp_path / "track.csv").write_text("x [m],r [m]\n0,0\n10,0.001\n20,0\n30,0.001\n")
+    text = "\n".join(["[beam]"] + [f"{k} = {v!r}".replace("'", '"') for k, v in BEAM_TABLE.items()]
+                     + ["[vehicle]", 'type = "moving_mass"', "mass = 1000.0", "[irregularity]", 'type = "csv"',
+                        'file = "track.csv"', "[motion]", "speed = 20.0"])
+    (tmp_path / "case.toml").write_text(text + "\n")
+    loaded = load_case(tmp_path / "case.toml")
+    assert np.array_equal(loaded.irregularity.positions, [0, 10, 20, 30])
+    response = loaded.run()
+    assert "irregularity_scale" in response.system.parameter_names
+
+
+@pytest.mark.parametrize("section, field, text", [
+    ({"type": "sine", "amplitude": 0.001}, "irregularity.wavelength", "required"),
+    ({"type": "sine", "amplitude": 0.001, "wavelength": 2.0, "height": 1.0}, "irregularity.height", "'step'"),
+    ({"type": "iso8608", "class": "B"}, "irregularity.seed", "required"),
+    ({"type": "iso8608", "class": "Z", "seed": 1}, "irregularity.class", "A, B"),
+    ({"type": "csv", "file": "missing.csv"}, "irregularity.file", "existing CSV"),
+    ({"type": "ramp", "height": 0.001, "start": 1.0, "length": 1.0}, "irregularity", "smooth profile"),
+    ({"type": "wave"}, "irregularity.type", "sine, step"),
+])
+def test_bad_irregularity_sections(section, field, text):
+    with pytest.raises(InputError) as info:
+        case(TWO, irregularity=section)
+    assert info.value.field == field and text in str(info.value)
+
+
+def test_conditionally_stable_newmark_and_contact_springs():
+    """beta = 1/6 (central-difference-like): the wheel's spring frequency counts; Hertz is refused."""
+    solver = {"beta": 1 / 6, "gamma": 0.5, "steps": 500}
+    with pytest.raises(InputError, match="Hertzian"):
+        case(SPRUNG, solver=solver)
+    with pytest.raises(InputError, match="omega_max = 7071"):  # sqrt(1e11 / 2000) rad/s
+        case({**LINEAR, "contact_stiffness": 1e11}, solver=solver)
+
+
+def test_response_csv_columns(tmp_path):
+    from symbeam.export import response_columns
+    two = case(TWO).run()
+    cols = response_columns(two, [12.5])
+    assert "body displacement [m]" in cols and "contact force [N]" in cols
+    assert np.array_equal(cols["body displacement [m]"], two.vehicle_displacement(0))
+    assert cols["body displacement [m]"][0] == pytest.approx(4000.0 * 9.81 / 1e6, rel=1e-15)  # spring unstretched
+    system = build_system(OLSSON, [TWO_MASS, SprungWheel(500.0, stiffness=1e8, offset=2.0)], Motion(60.0), modes=3)
+    cols = response_columns(simulate(system, steps=100), [12.5])
+    for name in ("contact force 1 [N]", "contact force 2 [N]", "body displacement 1 [m]", "wheel displacement 2 [m]",
+                 "contact compression 2 [m]"):
+        assert name in cols
+    assert "body displacement 2 [m]" not in cols
