@@ -11,7 +11,7 @@ rigid contact with all convective terms (``inertia="full"``). Speed ratio alpha 
 with c_cr = 2 L f_1 = L omega_1 / pi = 238.9 m/s (the vehicle crosses 2 L in one period of
 the first mode). DAF = max over the traversal [0, L / c] of the downward mid-span
 deflection / the static mid-span deflection under the total weight, (Mw + Mv) g L^3 / (48 EI)
-= 6.60 mm (beam theory; the 6-mode static value is 0.07 % smaller, the 10-element one
+= 11.05 mm (beam theory; the 6-mode static value is 0.07 % smaller, the 10-element one
 exact at the mid-span node).
 
 Two initial conditions, which the paper's "zero initial conditions" leaves open:
