@@ -164,8 +164,12 @@ def _acceleration(system: System, t: ca.MX, q: ca.MX, qd: ca.MX, p: ca.MX) -> ca
     """q'' = M^-1 (f - C q' - K q) from system.matrices, by a numeric LU (LAPACK) of M.
 
     MX with a linear-solver node rather than an SX solve: a symbolic factorisation of M
-    costs O(n^3) instructions, prohibitive for finite-element bases.
+    costs O(n^3) instructions, prohibitive for finite-element bases. A nonlinear system
+    (a sprung wheel's separation or Hertzian contact) has no constant C, K: q'' solves
+    M q'' = -R(t, q, q', 0) instead (:attr:`symbeam.system.System.explicit_acceleration`).
     """
+    if getattr(system, "nonlinear", False):
+        return system.explicit_acceleration(t, q, qd, p)
     m, c, k, f = system.matrices(t, p)
     return ca.solve(m, f - c @ qd - k @ q, "lapacklu")
 

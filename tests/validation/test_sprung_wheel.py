@@ -68,3 +68,27 @@ def test_separation_and_landing_times(steps):
     rigid = simulate(build_system(BEAM, MovingMass(MASS), MOTION), steps=steps).contact_loss(0)[0]
     assert 0 < loss - rigid[0] < 1e-3
     assert abs(landing - 0.114) < 2e-3  # the paper's landing, read off its figure
+
+
+def test_newmark_newton_agrees_with_idas_and_cvodes_through_the_flight():
+    """The separating Hertzian wheel by adaptive, error-controlled SUNDIALS (rtol 1e-10) against Newmark.
+
+    IDAS (the residual as an index-1 DAE) and CVODES (q'' solved in the right-hand side)
+    integrate the non-smooth law with their own step control, sampled every 0.15 ms.
+    Measured against Newmark at 8000 steps, up to the landing: 1.3e-6 of the peak tip
+    deflection; the loss 6.7e-6 s apart (Newmark at 8000 steps is 4e-6 s late, see above;
+    the linear interpolation of the compression between the 0.15 ms samples ~2e-6 s), the
+    landing 1e-7 s. Asserted: 5e-6, 1e-5 s, 1e-6 s. After the landing the chatter amplifies
+    every difference (3.7e-4).
+    """
+    wheel = SprungWheel(MASS, "hertz", hertz_coefficient=1e11, separation=True)
+    system = build_system(BEAM, wheel, MOTION)
+    newmark = simulate(system, steps=8000)
+    loss, landing = newmark.contact_loss(0)[0]
+    for method in ("idas", "cvodes"):
+        r = simulate(system, method=method, steps=1000, rtol=1e-10, atol=1e-14)
+        before = r.time < landing
+        a, b = newmark.deflection(7.62)[::8], r.deflection(7.62)
+        assert np.abs(a - b)[before].max() < 5e-6 * np.abs(b).max()
+        first = r.contact_loss(0)[0]
+        assert abs(first[0] - loss) < 1e-5 and abs(first[1] - landing) < 1e-6
