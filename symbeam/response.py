@@ -26,6 +26,7 @@ from __future__ import annotations
 import numbers
 from dataclasses import dataclass, field
 
+import casadi as ca
 import numpy as np
 
 from .errors import ConvergenceError, InputError, SolverError
@@ -137,16 +138,18 @@ class Response:
         equation, so this measures how well each step was solved (rounding: ~1e-15).
         """
         sys = self.system
-        f = sys.state_matrices.map(self.n_samples)
-        zero = np.zeros_like(self.q)
-        m, c, k, r = (np.asarray(o) for o in f(self.time[None, :], self.q, self.qd, self.qdd, self.p))
-        r0 = np.asarray(f(self.time[None, :], zero, zero, zero, self.p)[3])
-        n = sys.n_dof
-        size = np.zeros_like(self.q)
-        for mat, vec in ((m, self.qdd), (c, self.qd), (k, self.q)):
-            blocks = np.abs(mat).reshape(n, self.n_samples, n)  # map stacks the n x n matrices side by side
-            size += np.einsum("isj,js->is", blocks, np.abs(vec))
-        size += np.abs(r0)
+
+        def build():
+            r = sys.residual
+            zero = ca.DM.zeros(sys.n_dof)
+            r0 = ca.substitute(r, ca.vertcat(sys.q, sys.qd, sys.qdd), ca.vertcat(zero, zero, zero))
+            size = ca.fabs(r0)
+            for x in (sys.qdd, sys.qd, sys.q):  # |dR/dx| |x|, sparse: O(nnz), never the n x n matrices
+                size += ca.mtimes(ca.fabs(ca.jacobian(r, x)), ca.fabs(x))
+            return ca.Function("step_residual", [sys.t, sys.q, sys.qd, sys.qdd, sys.p], [r, size])
+
+        f = sys._cached("step_residual", build).map(self.n_samples)
+        r, size = (np.asarray(o) for o in f(self.time[None, :], self.q, self.qd, self.qdd, self.p))
         scale = float(size.max())
         return np.abs(r).max(axis=0) / scale if scale > 0 else np.abs(r).max(axis=0)
 
