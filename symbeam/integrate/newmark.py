@@ -278,6 +278,9 @@ def newmark_function(system: System, steps: int = 500, *, after_exit_steps: int 
     """
     _check(steps, after_exit_steps, beta, gamma, solve, layout)
     key = ("newmark", steps, after_exit_steps, float(beta), float(gamma), solve, layout)
+    if system.nonlinear:  # its Newton iterations per step are part of the built Function
+        from . import structured
+        key += (structured.NEWTON_ITERATIONS,)
     if key in system._functions:
         return system._functions[key]
     n, n_p = system.n_dof, system.p.shape[0]

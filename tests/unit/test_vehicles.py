@@ -108,11 +108,17 @@ def test_separating_wheel_flies():
 
 
 def test_too_few_newton_iterations_are_refused(monkeypatch):
-    """One Newton iteration leaves the steps where the contact switches unsolved: ConvergenceError."""
-    monkeypatch.setattr(structured, "NEWTON_ITERATIONS", 1)
+    """One Newton iteration leaves the steps where the contact switches unsolved: ConvergenceError.
+
+    (The same system then rebuilds its traversal with the default iterations: they are part
+    of the cache key.)
+    """
     system = build_system(CANTILEVER, SprungWheel(2629.0, stiffness=1e9), Motion(50.8))
+    monkeypatch.setattr(structured, "NEWTON_ITERATIONS", 1)
     with pytest.raises(ConvergenceError, match="Newton"):
         simulate(system, steps=1000)
+    monkeypatch.undo()
+    assert simulate(system, steps=1000).step_residual().max() < 1e-12
 
 
 def test_wheel_at_rest_off_the_beam():
