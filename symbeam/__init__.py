@@ -10,9 +10,10 @@ from .integrate import simulate
 from .motion import Motion
 from .response import Response
 from .system import GRAVITY, System, build_system
-from .vehicles import MovingForce, MovingMass
+from .vehicles import MovingForce, MovingMass, SprungWheel, TwoMassVehicle
 
 __version__ = "0.1.0"
 
-__all__ = ["Beam", "SUPPORTS", "Motion", "MovingForce", "MovingMass", "System", "build_system", "simulate",
-           "Response", "GRAVITY", "SymbeamError", "InputError", "SolverError", "ConvergenceError", "__version__"]
+__all__ = ["Beam", "SUPPORTS", "Motion", "MovingForce", "MovingMass", "SprungWheel", "TwoMassVehicle",
+           "System", "build_system", "simulate", "Response", "GRAVITY", "SymbeamError", "InputError",
+           "SolverError", "ConvergenceError", "__version__"]
