@@ -50,7 +50,7 @@ import numpy as np
 
 from .errors import InputError, SolverError
 from .integrate import after_exit_steps as _after_exit_steps
-from .integrate.newmark import newmark_function
+from .integrate.newmark import default_solve, newmark_function
 from .motion import Motion
 from .system import System
 from .validation import check_integer, is_real
@@ -82,21 +82,6 @@ def _check_points(system: System, points) -> tuple[float, ...]:
     return tuple(float(x) for x in values)
 
 
-def _solve_option(system: System) -> str:
-    """The Newmark solve: "dense" when it is the cheaper (or the only correct) one.
-
-    The structured solve (Woodbury) costs a k x k capacitance system for k axles with
-    inertia; once k exceeds the number of coordinates n, the dense n x n solve is cheaper
-    (HSLM-A1 as 50 moving masses on 6 modes, 500 steps: 0.09 s against 0.41 s per
-    passage, ``studies/benchmarks/bench_trains.py``; the same numbers to 1e-15). Systems
-    whose structural matrices are not the basis's own (an attached damper) need it.
-    """
-    if getattr(system.basis, "requires_dense_solve", False):
-        return "dense"
-    inertial = sum(bool(getattr(a, "has_inertia", False)) for a in system.axles)
-    return "dense" if inertial > system.n_dof else "structured"
-
-
 def sweep_function(system: System, points=None, *, steps: int = 500, after_exit_steps: int = 0,
                    beta: float = 0.25, gamma: float = 0.5, solve: str | None = None,
                    contact_force: bool = True) -> ca.Function:
@@ -112,7 +97,7 @@ def sweep_function(system: System, points=None, *, steps: int = 500, after_exit_
     points = _check_points(system, points)
     steps = check_integer("steps", steps, 1)
     after_exit_steps = check_integer("after_exit_steps", after_exit_steps, 0)
-    solve = _solve_option(system) if solve is None else solve
+    solve = default_solve(system) if solve is None else solve
     key = ("sweep", points, steps, after_exit_steps, float(beta), float(gamma), solve, bool(contact_force))
     if key in system._functions:
         return system._functions[key]

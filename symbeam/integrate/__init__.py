@@ -41,7 +41,7 @@ def after_exit_steps(system: System, steps: int, p=None) -> int:
 
 def simulate(system: System, *, method: str = "newmark", steps: int = 500, params=None,
              beta: float = 0.25, gamma: float = 0.5, rtol: float = 1e-8, atol: float = 1e-12,
-             solve: str = "structured") -> Response:
+             solve: str = "auto") -> Response:
     """Integrate ``system`` over the traversal (and free vibration, if the motion asks).
 
     Parameters
@@ -56,6 +56,9 @@ def simulate(system: System, *, method: str = "newmark", steps: int = 500, param
         Newmark parameters (average acceleration by default).
     rtol, atol
         Tolerances of IDAS and CVODES (relative, absolute in the units of q).
+    solve
+        Newmark's linear solve: ``"structured"`` (Woodbury on the rank-1 wheel terms),
+        ``"dense"``, or ``"auto"`` (:func:`~symbeam.integrate.newmark.default_solve`).
     """
     if method not in METHODS:
         raise InputError("solver.method", method, "one of " + ", ".join(METHODS))

@@ -39,9 +39,24 @@ import casadi as ca
 from ..errors import InputError
 from ..system import System
 
-__all__ = ["newmark_function", "step_function", "split_step", "SOLVES", "LAYOUTS"]
+__all__ = ["newmark_function", "step_function", "split_step", "default_solve", "SOLVES", "LAYOUTS"]
 
 SOLVES = ("structured", "dense")
+
+
+def default_solve(system: System) -> str:
+    """The Newmark solve ``solve="auto"`` picks: "dense" when it is the cheaper (or the only correct) one.
+
+    The structured solve (Woodbury) costs a k x k capacitance system for k axles with
+    inertia; once k exceeds the number of coordinates n, the dense n x n solve is cheaper
+    (HSLM-A1 as 50 moving masses on 6 modes, 500 steps: 0.09 s against 0.41 s per
+    passage, ``studies/benchmarks/bench_trains.py``; the same numbers to 1e-15). Systems
+    whose structural matrices are not the basis's own (an attached damper) need it.
+    """
+    if getattr(system.basis, "requires_dense_solve", False):
+        return "dense"
+    inertial = sum(bool(getattr(a, "has_inertia", False)) for a in system.axles)
+    return "dense" if inertial > system.n_dof else "structured"
 #: how newmark_function lays the traversal out: "split" (fastest in the CasADi VM) or "step"
 #: (the step rolled one per mapaccum call: the smallest graph, for code generation)
 LAYOUTS = ("split", "step")
@@ -259,7 +274,7 @@ def _chunk_function(table: ca.Function, core: ca.Function, width: int, block: in
 
 
 def newmark_function(system: System, steps: int = 500, *, after_exit_steps: int = 0, beta: float = 0.25,
-                     gamma: float = 0.5, solve: str = "structured", layout: str = "split") -> ca.Function:
+                     gamma: float = 0.5, solve: str = "auto", layout: str = "split") -> ca.Function:
     """The traversal as one Function: p -> (time, q, qd, qdd), each with ``steps + after_exit_steps + 1`` columns.
 
     ``steps`` equal steps cover [0, T] (T: the last axle leaves); ``after_exit_steps``
@@ -276,6 +291,8 @@ def newmark_function(system: System, steps: int = 500, *, after_exit_steps: int 
     code-generate and compile. Both perform the operations of :func:`step_function`: the
     results are the same to the last bit.
     """
+    if solve == "auto":
+        solve = default_solve(system)
     _check(steps, after_exit_steps, beta, gamma, solve, layout)
     key = ("newmark", steps, after_exit_steps, float(beta), float(gamma), solve, layout)
     if system.nonlinear:  # its Newton iterations per step are part of the built Function

@@ -37,7 +37,7 @@ from scipy.optimize import minimize_scalar
 
 from .. import motion as motion_mod
 from ..errors import InputError
-from ..integrate.newmark import newmark_function
+from ..integrate.newmark import default_solve, newmark_function
 from ..system import System
 from ..validation import check_integer, is_real
 from ..vehicles import MovingForce, MovingMass
@@ -64,11 +64,6 @@ def _check_points(system: System, points) -> tuple[float, ...]:
         if not is_real(x) or not math.isfinite(x) or not 0 <= x <= length:
             raise InputError(f"points[{k}]", x, f"a position on the beam, 0 <= x <= {length:g} m")
     return tuple(float(x) for x in values)
-
-
-def _solve_option(system: System) -> str:
-    """``"dense"`` for systems whose structural matrices are not the basis's own (an attached damper)."""
-    return "dense" if getattr(system.basis, "requires_dense_solve", False) else "structured"
 
 
 @dataclass(frozen=True)
@@ -115,7 +110,7 @@ class ResponseModel:
         self.points = _check_points(system, points)
         self.steps = check_integer("steps", steps, 1)
         self.after_exit_steps = check_integer("after_exit_steps", after_exit_steps, 0)
-        self.solve = _solve_option(system)
+        self.solve = default_solve(system)
         self.newmark = newmark_function(system, self.steps, after_exit_steps=self.after_exit_steps, beta=beta,
                                         gamma=gamma, solve=self.solve)
         self.n_samples = self.steps + self.after_exit_steps + 1

@@ -56,7 +56,9 @@ def test_damper_parameters_and_structured_solve():
     assert two.n_dof == system.n_dof + 2 and system.n_dof == 2  # the original is left unchanged
     assert two.parameters(damper_mass_2=70.0)[-4] == 70.0
     with pytest.raises(InputError, match="dense"):
-        simulate(one, steps=20)
+        simulate(one, steps=20, solve="structured")
+    # the default solve ("auto") picks the dense one for a system with a damper
+    assert np.array_equal(simulate(one, steps=20).q, simulate(one, steps=20, solve="dense").q)
 
 
 @pytest.mark.parametrize("kwargs", [dict(mass=0.0), dict(frequency=-1.0), dict(damping_ratio=-0.1),
