@@ -12,7 +12,22 @@ Schema (SI units; optional fields show their default)::
     second_moment = 4.58e-5        # m^4, > 0
     mass_per_length = 46.0         # kg/m, > 0
     supports = "fixed-free"        # pinned-pinned | fixed-free | free-fixed | fixed-fixed | fixed-pinned | pinned-fixed
-    damping_ratio = 0.0            # modal, 0 <= zeta < 1
+    damping_ratio = 0.0            # 0 <= zeta < 1: modal; fe: Rayleigh C = a M + b K meeting zeta at omega_1, omega_2
+    # only with [model] basis = "fe" or "fe_modal" (the analytic modes are a uniform single span's):
+    spans = [20.0, 20.0]           # m, each > 0, summing to length: a continuous beam, pinned at the joints
+                                   # (here x = 20 m); the ends keep `supports`. Default: one span
+    rayleigh = { alpha = 0.0, beta = 0.0 }  # C gains alpha M + beta K: alpha >= 0 (1/s), beta >= 0 (s)
+    [[beam.springs]]               # an elastic support; one [[beam.springs]] table per spring
+    x = 20.0                       # m, 0 <= x <= length, one spring per position
+    translational = 5e8            # k_t, N/m, >= 0 (default 0)
+    rotational = 0.0               # k_r, N m/rad, >= 0 (default 0); k_t or k_r > 0, and not on a
+                                   # deflection or rotation that a rigid support fixes at x
+    [[beam.segments]]              # piecewise-constant properties; one table per segment
+    start = 0.0                    # m, 0 <= start < end <= length; segments do not overlap
+    end = 5.0                      # m
+    youngs_modulus = 2.1e11        # Pa, > 0; each of the three optional (default: the beam's),
+    second_moment = 9e-5           # m^4, > 0   at least one given; they enter as factors of the
+    mass_per_length = 60.0         # kg/m, > 0  beam's E I and m (a sweep of the beam's scales them)
 
     [vehicle]
     type = "moving_mass"           # moving_mass | moving_force
@@ -70,8 +85,10 @@ Schema (SI units; optional fields show their default)::
     after_exit = 0.0               # s of free vibration after the last axle leaves, >= 0
 
     [model]
-    basis = "modal"
-    modes = 6                      # 1 .. 200
+    basis = "modal"                # modal (analytic modes) | fe (Hermite cubic elements) | fe_modal (modes of fe)
+    modes = 6                      # modal: 1 .. 200; fe_modal: 1 .. the mesh's DOFs (default 6); not with fe
+    elements = 10                  # fe and fe_modal (required): 1 .. 20000, spread over the intervals between
+                                   # supports, springs and segment ends in proportion to their lengths
 
     [solver]
     method = "newmark"             # newmark | idas | cvodes
@@ -94,7 +111,18 @@ before any computation:
   with h omega_max <= Omega_crit, the scheme's stability limit; gamma < 1/2 is refused
   (it amplifies every mode): both would otherwise return large, finite, wrong numbers;
 - the histories fit in memory: (samples) x (modes) <= :data:`MAX_HISTORY_VALUES`, with
-  samples = steps + 1 + the free-vibration steps of ``after_exit``.
+  samples = steps + 1 + the free-vibration steps of ``after_exit`` (basis ``fe``: x the
+  free nodal DOFs of the mesh);
+- basis ``fe`` or ``fe_modal``: the layout of the beam on its length (spans summing to it,
+  springs and segments on it, no two springs at one point, no spring on a DOF a support
+  fixes, segments of positive length that do not overlap), enough elements (one per
+  interval between supports, springs and segment ends), and a structure that the supports
+  and springs restrain (:class:`~symbeam.basis.fe.FiniteElementBasis` refuses a mechanism
+  before any matrix is factorised). Every pair of end conditions of ``supports`` holds
+  the beam, so a case cannot describe a mechanism today (the element model's check stays,
+  for free ends). The highest frequency of ``fe`` is bounded by its elements'
+  (:func:`finite_element_frequency_bound`, conservative), computed exactly for meshes of
+  at most :data:`EXACT_FREQUENCY_DOFS` DOFs when a conditionally stable Newmark scheme needs it.
 
 Output points keep the text they were written with in the file (``7.620`` stays
 ``7.620``): it names the columns of ``response.csv``. The full list of errors is in
@@ -129,7 +157,9 @@ from .vehicles import (
     as_axles,
 )
 
-__all__ = ["Case", "SolverSettings", "load_case", "parse_case", "point_label", "SCHEMA", "MAX_HISTORY_VALUES"]
+__all__ = ["Case", "SolverSettings", "load_case", "parse_case", "point_label", "SCHEMA", "MAX_HISTORY_VALUES",
+           "BASES", "BeamLayout", "SpringSupport", "BeamSegment", "finite_element_basis",
+           "finite_element_frequency_bound", "finite_element_highest_frequency", "EXACT_FREQUENCY_DOFS"]
 
 _MISSING = InputError.MISSING  # type: ignore[attr-defined]
 
@@ -137,14 +167,15 @@ _MISSING = InputError.MISSING  # type: ignore[attr-defined]
 SCHEMA: dict[str | None, tuple[str, ...]] = {
     None: ("name", "description", "gravity", "beam", "vehicle", "irregularity", "motion", "model", "solver",
            "output"),
-    "beam": ("length", "youngs_modulus", "second_moment", "mass_per_length", "supports", "damping_ratio"),
+    "beam": ("length", "youngs_modulus", "second_moment", "mass_per_length", "supports", "damping_ratio", "spans",
+             "springs", "segments", "rayleigh"),
     "vehicle": ("type", "mass", "force", "inertia", "name", "as", "axles", "contact_law", "contact_stiffness",
                 "hertz_coefficient", "separation", "wheel_mass", "body_mass", "suspension_stiffness",
                 "suspension_damping", "initial"),
     "irregularity": ("type", "amplitude", "wavelength", "phase", "height", "position", "transition", "start", "length",
                      "file", "interpolation", "scale", "class", "seed", "lowest", "highest"),
     "motion": ("speed", "acceleration", "after_exit"),
-    "model": ("basis", "modes"),
+    "model": ("basis", "modes", "elements"),
     "solver": ("method", "steps", "beta", "gamma", "rtol", "atol"),
     "output": ("points",),
 }
@@ -160,7 +191,8 @@ _IRREGULARITY_KEYS = {"sine": ("amplitude", "wavelength", "phase"), "step": ("he
                       "iso8608": ("class", "seed", "lowest", "highest", "interpolation")}
 #: keys of [vehicle] that only a train has
 _TRAIN_KEYS = ("name", "as", "axles")
-BASES = ("modal",)
+#: modal: analytic modes (a uniform single span); fe: Hermite cubic elements; fe_modal: modes of the fe model
+BASES = ("modal", "fe", "fe_modal")
 
 #: largest (samples x modes) of one run: each of q, q', q'' then takes at most 160 MB
 MAX_HISTORY_VALUES = 20_000_000
@@ -341,6 +373,364 @@ def newmark_stability_limit(beta: float, gamma: float, damping_ratio: float = 0.
     return (xi * g + math.sqrt(gamma / 2 - beta + xi**2 * g**2)) / (gamma / 2 - beta)
 
 
+# -- the beam's layout: the finite element bases' supports, springs, segments, damping -------
+#: keys of [beam] that only the finite element bases can model
+_LAYOUT_KEYS = ("spans", "springs", "segments", "rayleigh")
+#: keys of the tables inside [beam]: one [[beam.springs]] per spring, one [[beam.segments]] per segment
+_TABLE_KEYS = {"springs": ("x", "translational", "rotational"),
+               "segments": ("start", "end", "youngs_modulus", "second_moment", "mass_per_length"),
+               "rayleigh": ("alpha", "beta")}
+#: what a rigid support fixes: 0 the deflection, 1 the rotation
+_SUPPORT_FIXES = {"pinned": (0,), "fixed": (0, 1), "guided": (1,)}
+_DOF_NAMES = ("deflection", "rotation")
+_FE_BASES = 'or [model] basis = "fe" (finite elements) or "fe_modal" (modes of a finite element model)'
+_NO_ELEMENTS = 'no elements with basis = "modal" (its analytic modes need no mesh)'
+
+
+def _no_layout(key: str) -> str:
+    return (f'no {key} with [model] basis = "modal" (its analytic modes are those of a uniform single span on its '
+            "end supports)")
+
+
+@dataclass(frozen=True)
+class SpringSupport:
+    """An elastic support at ``x`` (m from the left end).
+
+    ``translational`` k_t (N/m) and ``rotational`` k_r (N m/rad), each >= 0 and at least one
+    > 0. Validated by :meth:`Case.check` (the case-file names ``beam.springs[k].x`` ...).
+    """
+
+    x: float
+    translational: float = 0.0
+    rotational: float = 0.0
+
+
+@dataclass(frozen=True)
+class BeamSegment:
+    """Piecewise-constant properties on [start, end] (m): the given ones replace the beam's there.
+
+    ``youngs_modulus`` (Pa), ``second_moment`` (m^4), ``mass_per_length`` (kg/m), each > 0
+    or None (the beam's own); at least one is given. They enter the finite element model
+    as factors of the beam's E I and m (:meth:`symbeam.basis.fe.Segment.from_properties`),
+    so a sweep or an override of the beam's properties scales the segment's with them.
+    """
+
+    start: float
+    end: float
+    youngs_modulus: float | None = None
+    second_moment: float | None = None
+    mass_per_length: float | None = None
+
+
+@dataclass(frozen=True)
+class BeamLayout:
+    """Supports, springs, piecewise properties and Rayleigh damping beyond a uniform single span.
+
+    Parameters
+    ----------
+    spans
+        Span lengths (m), > 0, summing to the beam's length: pinned supports at the joints
+        between spans, the beam's ``supports`` at its ends. Empty: a single span.
+    springs
+        :class:`SpringSupport` objects (elastic supports).
+    segments
+        :class:`BeamSegment` objects (piecewise-constant E, I, m), not overlapping.
+    rayleigh
+        (alpha in 1/s, beta in s), each >= 0: C gains alpha M + beta K; None: none.
+
+    Only the finite element bases (``basis = "fe"`` or ``"fe_modal"``) model a layout.
+    """
+
+    spans: tuple = ()
+    springs: tuple = ()
+    segments: tuple = ()
+    rayleigh: tuple | None = None
+
+    @property
+    def keys(self) -> tuple[str, ...]:
+        """The case-file keys of [beam] this layout uses (empty for a uniform single span)."""
+        return tuple(key for key in _LAYOUT_KEYS if getattr(self, key) not in ((), None))
+
+
+def _check_table_keys(name: str, table: Any, keys: tuple[str, ...], what: str) -> dict:
+    """``table`` is a TOML table whose keys are among ``keys`` (else InputError naming ``name.key``)."""
+    if not isinstance(table, dict):
+        raise InputError(name, _shown(table), f"a table with keys {', '.join(keys)} ({what})")
+    for key in table:
+        if key not in keys:
+            shown = key if isinstance(key, str) and re.fullmatch(r"[A-Za-z0-9_-]+", key) else repr(key)
+            close = difflib.get_close_matches(str(key).lower(), keys, n=1, cutoff=0.6)
+            raise InputError(f"{name}.{shown}", _shown(table[key]), f"one of the keys of {what}: " + ", ".join(keys),
+                             hint=f"did you mean {close[0]!r}?" if close else "unknown key")
+    return table
+
+
+def _list_of_tables(b: dict, key: str, what: str) -> list:
+    value = b[key]
+    if isinstance(value, dict):
+        raise InputError(f"beam.{key}", _shown(value), f"a list of tables, one {what} per {key[:-1]}",
+                         hint=f"write [[beam.{key}]] (two brackets) or {key} = [{{...}}]")
+    if not isinstance(value, list) or not value:
+        raise InputError(f"beam.{key}", _shown(value), f"a non-empty list of tables, one {what} per {key[:-1]}")
+    return value
+
+
+def _parse_layout(b: dict, basis: str) -> BeamLayout:
+    """The [beam] keys of the finite element bases as a :class:`BeamLayout` (values checked by Case.check)."""
+    used = [key for key in _LAYOUT_KEYS if key in b]
+    if used and basis == "modal":
+        raise InputError(f"beam.{used[0]}", _shown(b[used[0]]), _no_layout(used[0]), hint=_FE_BASES)
+    spans = springs = segments = ()
+    rayleigh = None
+    if "spans" in b:
+        spans = b["spans"]
+        if not isinstance(spans, list) or not spans:
+            raise InputError("beam.spans", _shown(spans), "a non-empty list of span lengths > 0 (m) summing to "
+                             "beam.length", hint=f"write a list: spans = [{spans}]" if _is_real(spans) else None)
+        spans = tuple(spans)
+    if "springs" in b:
+        tables = _list_of_tables(b, "springs", "[[beam.springs]]")
+        for k, t in enumerate(tables):
+            _check_table_keys(f"beam.springs[{k}]", t, _TABLE_KEYS["springs"], "a [[beam.springs]] table")
+            if "x" not in t:
+                raise InputError(f"beam.springs[{k}].x", _MISSING, "a position 0 <= x <= beam.length (m); the key "
+                                 "is required")
+        springs = tuple(SpringSupport(t["x"], t.get("translational", 0.0), t.get("rotational", 0.0)) for t in tables)
+    if "segments" in b:
+        tables = _list_of_tables(b, "segments", "[[beam.segments]]")
+        for k, t in enumerate(tables):
+            _check_table_keys(f"beam.segments[{k}]", t, _TABLE_KEYS["segments"], "a [[beam.segments]] table")
+            for key in ("start", "end"):
+                if key not in t:
+                    raise InputError(f"beam.segments[{k}].{key}", _MISSING, "a position 0 <= x <= beam.length (m); "
+                                     "the key is required")
+        segments = tuple(BeamSegment(t["start"], t["end"], t.get("youngs_modulus"), t.get("second_moment"),
+                                     t.get("mass_per_length")) for t in tables)
+    if "rayleigh" in b:
+        t = _check_table_keys("beam.rayleigh", b["rayleigh"], _TABLE_KEYS["rayleigh"],
+                              "beam.rayleigh = {alpha = ..., beta = ...}")
+        rayleigh = (t.get("alpha", 0.0), t.get("beta", 0.0))
+    return BeamLayout(spans=spans, springs=springs, segments=segments, rayleigh=rayleigh)
+
+
+def _end_supports(beam: Beam, spans: tuple[float, ...]) -> list[tuple[float, str]]:
+    """(x, kind) of the rigid supports: the beam's ends, pinned joints between spans."""
+    left, right = beam.supports.split("-")
+    out = [(0.0, left)] if left != "free" else []
+    joint = 0.0
+    for span in spans[:-1]:
+        joint += span
+        out.append((joint, "pinned"))
+    if right != "free":
+        out.append((beam.length, right))
+    return out
+
+
+def _check_layout(layout: Any, beam: Beam) -> BeamLayout:
+    """Every field of ``layout`` on ``beam``, with the case-file names; returns it with floats."""
+    from .basis.fe import NODE_TOLERANCE
+
+    if not isinstance(layout, BeamLayout):
+        raise InputError("layout", _shown(layout), "a symbeam.cases.BeamLayout")
+    length = beam.length
+    tol = NODE_TOLERANCE * length
+    on_beam = f"a position on the beam, 0 <= x <= {length:g} (m)"
+
+    def number(name, value, unit, positive=False):
+        return _check_number(name, value, unit=unit, low=0.0, low_open=positive)
+
+    def position(name, value):
+        if not _is_real(value) or not (math.isfinite(_as_float(value)) and -tol <= value <= length + tol):
+            raise InputError(name, _shown(value), on_beam, hint=_type_hint(value))
+        return min(max(float(value), 0.0), length)
+
+    spans = layout.spans
+    if not isinstance(spans, (list, tuple)):
+        raise InputError("beam.spans", _shown(spans), "a list of span lengths > 0 (m) summing to beam.length")
+    spans = tuple(number(f"beam.spans[{k}]", s, "m", positive=True) for k, s in enumerate(spans))
+    for k, s in enumerate(spans):
+        if s <= tol:
+            raise InputError(f"beam.spans[{k}]", s, f"a span length > {tol:g} m (1e-9 beam.length)",
+                             hint="a shorter span puts two supports on one point: they overlap")
+    if spans and abs(math.fsum(spans) - length) > tol:
+        total = math.fsum(spans)
+        raise InputError("beam.spans", _shown(list(spans)), f"span lengths > 0 (m) summing to beam.length = "
+                         f"{length:g} m", hint=f"they sum to {total:.10g} m: "
+                         + ("the beam beyond the last span would have no support" if total < length
+                            else "the last span would end beyond the beam"))
+    supports = _end_supports(beam, spans)
+
+    if not isinstance(layout.springs, (list, tuple)):
+        raise InputError("beam.springs", _shown(layout.springs), "a list of symbeam.cases.SpringSupport")
+    springs = []
+    for k, s in enumerate(layout.springs):
+        name = f"beam.springs[{k}]"
+        if not isinstance(s, SpringSupport):
+            raise InputError(name, _shown(s), "a symbeam.cases.SpringSupport (x, translational, rotational)")
+        x = position(f"{name}.x", s.x)
+        stiffness = (number(f"{name}.translational", s.translational, "N/m"),
+                     number(f"{name}.rotational", s.rotational, "N m/rad"))
+        if stiffness == (0.0, 0.0):
+            raise InputError(f"{name}.translational", s.translational,
+                             "a translational (N/m) or rotational (N m/rad) stiffness > 0",
+                             hint="a spring of zero stiffness holds nothing")
+        for j, other in enumerate(springs):
+            if abs(other.x - x) <= tol:
+                raise InputError(f"{name}.x", _shown(s.x), "distinct spring positions (m)",
+                                 hint=f"the same as beam.springs[{j}].x: give one spring with both stiffnesses")
+        for xs, kind in supports:
+            if abs(xs - x) <= tol:
+                for d, key in enumerate(("translational", "rotational")):
+                    if stiffness[d] > 0 and d in _SUPPORT_FIXES[kind]:
+                        raise InputError(f"{name}.{key}", stiffness[d], f"0 at x = {xs:g} m",
+                                         hint=f"the {kind} support there already fixes the {_DOF_NAMES[d]}")
+        springs.append(SpringSupport(x, *stiffness))
+
+    if not isinstance(layout.segments, (list, tuple)):
+        raise InputError("beam.segments", _shown(layout.segments), "a list of symbeam.cases.BeamSegment")
+    segments = []
+    for k, s in enumerate(layout.segments):
+        name = f"beam.segments[{k}]"
+        if not isinstance(s, BeamSegment):
+            raise InputError(name, _shown(s), "a symbeam.cases.BeamSegment (start, end, youngs_modulus, "
+                             "second_moment, mass_per_length)")
+        start = position(f"{name}.start", s.start)
+        end = position(f"{name}.end", s.end)
+        if not end - start > tol:
+            raise InputError(f"{name}.end", _shown(s.end), f"a position > {name}.start = {start:g} m and <= "
+                             f"{length:g} m", hint="a segment of positive length" if end >= start else
+                             "start must come before end")
+        values = {}
+        for key, unit in (("youngs_modulus", "Pa"), ("second_moment", "m^4"), ("mass_per_length", "kg/m")):
+            value = getattr(s, key)
+            values[key] = None if value is None else number(f"{name}.{key}", value, unit, positive=True)
+        if all(v is None for v in values.values()):
+            raise InputError(name, _Shown(f"start = {start:g}, end = {end:g}"), "at least one of youngs_modulus "
+                             "(Pa), second_moment (m^4), mass_per_length (kg/m)",
+                             hint="a segment without properties changes nothing")
+        e = beam.youngs_modulus if values["youngs_modulus"] is None else values["youngs_modulus"]
+        i = beam.second_moment if values["second_moment"] is None else values["second_moment"]
+        m = beam.mass_per_length if values["mass_per_length"] is None else values["mass_per_length"]
+        ratios = (e * i / beam.flexural_rigidity, m / beam.mass_per_length)
+        if not (math.isfinite(e * i) and all(math.isfinite(r) and r > 0 for r in ratios)):
+            key = "second_moment" if values["second_moment"] is not None else "youngs_modulus"
+            if not (math.isfinite(ratios[1]) and ratios[1] > 0):
+                key = "mass_per_length"
+            raise InputError(f"{name}.{key}", values[key], "a value whose E I and m, and their ratios to the "
+                             "beam's, are finite and > 0")
+        if not math.isfinite(m * length):
+            raise InputError(f"{name}.mass_per_length", values["mass_per_length"],
+                             f"a value with mass_per_length * length finite (L = {length:g} m)")
+        segments.append((k, BeamSegment(start, end, **values)))
+    ordered = sorted(segments, key=lambda item: item[1].start)
+    for (j, a), (k, b) in zip(ordered[:-1], ordered[1:]):
+        if b.start < a.end - tol:
+            raise InputError(f"beam.segments[{k}].start", b.start, f"a position >= {a.end:g} m, the end of "
+                             f"beam.segments[{j}]", hint="segments must not overlap")
+
+    rayleigh = layout.rayleigh
+    if rayleigh is not None:
+        if not isinstance(rayleigh, (list, tuple)) or len(rayleigh) != 2:
+            raise InputError("beam.rayleigh", _shown(rayleigh), "(alpha, beta): alpha >= 0 (1/s), beta >= 0 (s)")
+        rayleigh = (number("beam.rayleigh.alpha", rayleigh[0], "1/s"), number("beam.rayleigh.beta", rayleigh[1], "s"))
+    return BeamLayout(spans=spans, springs=tuple(springs), segments=tuple(s for _, s in segments), rayleigh=rayleigh)
+
+
+def finite_element_basis(beam: Beam, elements: int, layout: BeamLayout | None = None):
+    """The :class:`~symbeam.basis.fe.FiniteElementBasis` of ``beam`` with ``layout`` (checked first).
+
+    ``elements`` Hermite elements (1 .. :data:`symbeam.basis.fe.MAX_ELEMENTS`); the rigid
+    supports are the beam's ends and, with ``layout.spans``, pinned supports at the joints.
+    """
+    from .basis.fe import MAX_ELEMENTS, FiniteElementBasis, Segment, Support
+
+    layout = _check_layout(BeamLayout() if layout is None else layout, beam)
+    elements = _check_integer("model.elements", elements, low=1, high=MAX_ELEMENTS)
+    supports = [Support(x, kind) for x, kind in _end_supports(beam, layout.spans)] if layout.spans else None
+    springs = [(s.x, s.translational, s.rotational) for s in layout.springs]
+    segments = [Segment.from_properties(s.start, s.end, beam, youngs_modulus=s.youngs_modulus,
+                                        second_moment=s.second_moment, mass_per_length=s.mass_per_length)
+                for s in layout.segments]
+    return FiniteElementBasis(beam, elements, supports=supports, springs=springs, segments=segments,
+                              rayleigh=layout.rayleigh)
+
+
+def finite_element_frequency_bound(basis) -> float:
+    """An upper bound (rad/s) on the highest natural frequency of a finite element model.
+
+    The element bound (Irons and Treharne, 1971): with K = sum of element contributions
+    K_e (each spring added to one element holding its node) and M = sum M_e, M_e positive
+    definite, the Rayleigh quotient gives omega_max^2 <= max_e lambda_max(K_e, M_e), and
+    the supports (a subspace) only lower it. For a Hermite element without springs
+    lambda_max = 8400 E I_e / (m_e l_e^4). The bound is conservative: 1.5 to 1.8 times the
+    true omega_max on uniform meshes, 3.2 on a graded mesh with a stiff spring (the tests).
+    It needs the element data only, not the global eigenproblem (which for 20000 elements
+    would take minutes); :func:`finite_element_highest_frequency` is exact for small meshes.
+    """
+    import numpy as np
+    import scipy.linalg
+
+    from .basis.fe import element_matrices
+
+    beam = basis.beam
+    m_hat, k_hat = (np.array(a) for a in element_matrices(1.0, 1.0, 1.0))  # DOFs (v, l theta) of a unit element
+    unit = float(scipy.linalg.eigh(k_hat, m_hat, eigvals_only=True)[-1])  # 8400
+    extra: dict[int, np.ndarray] = {}
+    for s in basis.springs:
+        e = basis.element_at(s.position)
+        local = 0 if abs(basis.node_positions[e] * beam.length - s.position) <= abs(
+            basis.node_positions[e + 1] * beam.length - s.position) else 2
+        block = extra.setdefault(e, np.zeros(4))
+        block[local] += s.translational
+        block[local + 1] += s.rotational
+    with np.errstate(all="ignore"):  # inf or nan, never an exception: the caller refuses non-finite values
+        root = np.sqrt(np.float64(beam.flexural_rigidity) / np.float64(beam.mass_per_length))
+        lengths = basis.element_lengths * np.float64(beam.length)
+        # omega_e = sqrt(unit r / mu) / l^2 sqrt(EI / m), divided by l twice (l^2 may underflow to 0)
+        omega = np.sqrt(unit * basis.rigidity_factors / basis.mass_factors) / lengths / lengths * root
+        best = np.max(omega)
+        for e, block in extra.items():
+            l, r, mu = lengths[e], basis.rigidity_factors[e], basis.mass_factors[e]
+            scale = r * np.float64(beam.flexural_rigidity) / l / l / l  # K_e = scale (k_hat + S'), DOFs (v, l theta)
+            springs = np.diag(block * np.array([1.0, 1 / l / l, 1.0, 1 / l / l])) / scale
+            if not (np.all(np.isfinite(springs)) and np.isfinite(scale) and scale > 0):
+                return math.inf
+            lam = scipy.linalg.eigh(k_hat + springs, m_hat, eigvals_only=True)[-1]
+            best = max(best, np.sqrt(lam * r / mu) / l / l * root)
+    return float(best) if np.isfinite(best) else math.inf
+
+
+#: up to this many DOFs the highest finite element frequency is computed (dense, about a second), beyond bounded
+EXACT_FREQUENCY_DOFS = 600
+
+
+def finite_element_highest_frequency(basis) -> tuple[float, bool]:
+    """(omega_max in rad/s, exact): the highest natural frequency of a finite element model.
+
+    Exact (the largest generalised eigenvalue of K and M, dense LAPACK, in the scaled DOFs
+    (v, L theta)) for at most :data:`EXACT_FREQUENCY_DOFS` DOFs; else the upper bound of
+    :func:`finite_element_frequency_bound`, and ``exact`` is False.
+    """
+    import numpy as np
+    import scipy.linalg
+
+    if basis.n_dof > EXACT_FREQUENCY_DOFS:
+        return finite_element_frequency_bound(basis), False
+    beam = basis.beam
+    m_hat, k_hat, s_t, s_r = (a.toarray() for a in basis.scaled_matrices())
+    n = basis.n_dof
+    with np.errstate(all="ignore"):
+        length, rigidity = np.float64(beam.length), np.float64(beam.flexural_rigidity)
+        # K = EI / L^3 (K^ + (S_t + S_r / L^2) L^3 / EI), M = m L M^: omega^2 = EI / (m L^4) lambda
+        ratio = length * length * length / rigidity
+        stiffness = k_hat + (s_t * ratio + s_r * (length / rigidity))
+        if not np.all(np.isfinite(stiffness)):
+            return math.inf, True
+        lam = scipy.linalg.eigh(stiffness, m_hat, eigvals_only=True, subset_by_index=[n - 1, n - 1])[-1]
+        omega = np.sqrt(lam) / length / length * np.sqrt(rigidity / np.float64(beam.mass_per_length))
+    return (float(omega) if np.isfinite(omega) else math.inf), True
+
+
 # -- the case --------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class SolverSettings:
@@ -397,6 +787,9 @@ class Case:
     description: str = ""
     source: str | None = None
     irregularity: object = None  #: a symbeam.irregularity.Profile or None
+    elements: int | None = None  #: Hermite elements of the basis "fe" or "fe_modal" (None for "modal")
+    layout: BeamLayout = field(default_factory=BeamLayout)  #: spans, springs, segments, Rayleigh (fe bases)
+    _basis_cache: tuple | None = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if isinstance(self.beam, Beam) and isinstance(self.points, (list, tuple)) and not self.points:
@@ -407,7 +800,7 @@ class Case:
 
     def check(self) -> None:
         """Validate every field and the case as a whole; raise InputError on the first problem."""
-        from .basis.modal import MAX_MODES, characteristic_roots
+        from .basis.modal import characteristic_roots
 
         if not isinstance(self.beam, Beam):
             raise InputError("beam", _shown(self.beam), "a symbeam.Beam")
@@ -417,8 +810,7 @@ class Case:
         self.vehicle = as_axles(self.vehicle)
         if not isinstance(self.motion, Motion):
             raise InputError("motion", _shown(self.motion), "a symbeam.Motion")
-        self.modes = _check_integer("model.modes", self.modes, low=1, high=MAX_MODES)
-        _check_choice("model.basis", self.basis, BASES)
+        self._check_model()
         if not isinstance(self.solver, SolverSettings):
             raise InputError("solver", _shown(self.solver), "a symbeam.cases.SolverSettings")
         self.gravity = _check_number("gravity", self.gravity, unit="m/s^2", low=0.0)
@@ -472,31 +864,44 @@ class Case:
             raise InputError("motion.speed", self.motion.speed,
                              f"a speed that crosses the beam in a finite time (T = {exit_time:g} s)")
         solver = self.solver
-        if (solver.steps + 1) * self.modes > MAX_HISTORY_VALUES:
+        basis = None if self.basis == "modal" else self.build_basis()  # checks the layout and the mesh
+        # coordinates of the histories: the modes, or the free nodal DOFs of the elements
+        count, unit = (basis.n_dof, "coordinates") if self.basis == "fe" else (self.modes, "modes")
+        if (solver.steps + 1) * count > MAX_HISTORY_VALUES:
             raise InputError("solver.steps", solver.steps,
-                             f"an integer from 1 to {MAX_HISTORY_VALUES // self.modes - 1} with {self.modes} modes "
-                             f"(samples x modes <= {MAX_HISTORY_VALUES:g})")
+                             f"an integer from 1 to {MAX_HISTORY_VALUES // count - 1} with {count} {unit} "
+                             f"(samples x {unit} <= {MAX_HISTORY_VALUES:g})")
         step = exit_time / solver.steps
         if not step > 0:
             raise InputError("solver.steps", solver.steps, f"fewer steps: the time step T / steps = {step:g} s")
-        roots = characteristic_roots(beam.supports, self.modes)
-        # products, not ** (a float ** overflows with OverflowError, a product to inf), and
-        # beta / L first (L * L may underflow to 0: ZeroDivisionError)
-        alpha = float(roots[-1]) / length
-        omega_max = alpha * alpha * math.sqrt(beam.flexural_rigidity / beam.mass_per_length)
+        relation = "="
+        if self.basis == "modal":
+            roots = characteristic_roots(beam.supports, self.modes)
+            # products, not ** (a float ** overflows with OverflowError, a product to inf), and
+            # beta / L first (L * L may underflow to 0: ZeroDivisionError)
+            alpha = float(roots[-1]) / length
+            omega_max = alpha * alpha * math.sqrt(beam.flexural_rigidity / beam.mass_per_length)
+        elif self.basis == "fe_modal":
+            omega_max = float(basis.nominal_frequencies[-1])
+        else:  # an upper bound (the eigenproblem of a fine mesh costs minutes); exact below where it matters
+            omega_max, relation = finite_element_frequency_bound(basis), "<="
         if not (math.isfinite(omega_max) and omega_max > 0 and math.isfinite(omega_max * step)):
-            raise InputError("beam", _Shown(f"omega_{self.modes} = {omega_max:g} rad/s"),
+            name = f"omega_{self.modes}" if self.basis != "fe" else "omega_max"
+            raise InputError("beam", _Shown(f"{name} {relation} {omega_max:g} rad/s"),
                              "properties whose natural frequencies are finite and > 0")
         after = self.motion.after_exit
         ratio = after / step
         n_after = math.ceil(ratio - 1e-9) if 0 < ratio <= MAX_HISTORY_VALUES else 0 if ratio <= 0 else math.inf
-        if (solver.steps + 1 + n_after) * self.modes > MAX_HISTORY_VALUES:
-            most = (MAX_HISTORY_VALUES // self.modes - solver.steps - 1) * step
+        if (solver.steps + 1 + n_after) * count > MAX_HISTORY_VALUES:
+            most = (MAX_HISTORY_VALUES // count - solver.steps - 1) * step
             raise InputError("motion.after_exit", after,
-                             f"at most {most:.6g} s with {solver.steps} steps and {self.modes} modes "
-                             f"(samples x modes <= {MAX_HISTORY_VALUES:g}; the time step is {step:.6g} s)")
+                             f"at most {most:.6g} s with {solver.steps} steps and {count} {unit} "
+                             f"(samples x {unit} <= {MAX_HISTORY_VALUES:g}; the time step is {step:.6g} s)")
         if solver.method == "newmark":
             limit = newmark_stability_limit(solver.beta, solver.gamma, beam.damping_ratio)
+            if self.basis == "fe" and math.isfinite(limit):  # the exact omega_max of a small mesh
+                omega_max, exact = finite_element_highest_frequency(basis)
+                relation = "=" if exact else "<="
             for axle in self.vehicle:
                 if math.isfinite(limit) and isinstance(axle, SprungWheel):
                     if axle.contact_law == "hertz":
@@ -508,13 +913,63 @@ class Case:
                 fewest = math.ceil(omega_max * exit_time / limit)
                 raise InputError("solver.steps", solver.steps,
                                  f"an integer >= {fewest} for beta = {solver.beta:g}, gamma = {solver.gamma:g} "
-                                 f"(stable only for h omega_max <= {limit:.4g}; omega_max = {omega_max:.6g} rad/s)",
+                                 f"(stable only for h omega_max <= {limit:.4g}; omega_max {relation} {omega_max:.6g} "
+                                 "rad/s)",
                                  hint="or 2 beta >= gamma, e.g. beta = 1/4, gamma = 1/2: unconditionally stable")
+
+    def _check_model(self) -> None:
+        """[model] and the layout of [beam]: the basis, its size, a layout only with the fe bases."""
+        from .basis.fe import MAX_ELEMENTS
+        from .basis.modal import MAX_MODES
+
+        self.basis = _check_choice("model.basis", self.basis, BASES)
+        # fe_modal: at most the mesh's DOFs (FiniteElementModalBasis says so, in build_basis)
+        self.modes = _check_integer("model.modes", self.modes, low=1, high=MAX_MODES if self.basis == "modal" else None)
+        if not isinstance(self.layout, BeamLayout):
+            raise InputError("layout", _shown(self.layout), "a symbeam.cases.BeamLayout")
+        if self.basis == "modal":
+            if self.elements is not None:
+                raise InputError("model.elements", _shown(self.elements), _NO_ELEMENTS, hint=_FE_BASES)
+            if self.layout.keys:
+                key = self.layout.keys[0]
+                raise InputError(f"beam.{key}", _shown(getattr(self.layout, key)), _no_layout(key), hint=_FE_BASES)
+            return
+        if self.elements is None:
+            raise InputError("model.elements", _MISSING, f"an integer from 1 to {MAX_ELEMENTS} (Hermite elements "
+                             f"along the beam); the key is required with basis = {self.basis!r}")
+        self.elements = _check_integer("model.elements", self.elements, low=1, high=MAX_ELEMENTS)
+        self.layout = _check_layout(self.layout, self.beam)
+
+    def build_basis(self):
+        """The basis of this case (a :class:`~symbeam.basis.Basis`).
+
+        ``"modal"``: ``ModalBasis(beam.supports, modes)``; ``"fe"``: the
+        :class:`~symbeam.basis.fe.FiniteElementBasis` of :func:`finite_element_basis`;
+        ``"fe_modal"``: its first ``modes`` modes, a
+        :class:`~symbeam.basis.fe_modal.FiniteElementModalBasis`. The finite element bases
+        are built once (by :meth:`check`) and reused while beam, basis, elements, layout and
+        modes are unchanged.
+        """
+        from .basis.fe_modal import FiniteElementModalBasis
+        from .basis.modal import ModalBasis
+
+        if self.basis == "modal":
+            return ModalBasis(self.beam.supports, self.modes)
+        key = (self.basis, self.beam, self.elements, self.layout, self.modes if self.basis == "fe_modal" else None)
+        if self._basis_cache is None or self._basis_cache[0] != key:
+            elements = finite_element_basis(self.beam, self.elements, self.layout)
+            if self.basis == "fe_modal" and self.modes > elements.n_dof:
+                raise InputError("model.modes", self.modes, f"an integer from 1 to {elements.n_dof} with "
+                                 f"{self.elements} elements (the mesh's free DOFs)",
+                                 hint="more elements give more modes")
+            basis = elements if self.basis == "fe" else FiniteElementModalBasis(elements, self.modes)
+            self._basis_cache = (key, basis)
+        return self._basis_cache[1]
 
     def build_system(self) -> System:
         """The symbolic system of this case (see :func:`symbeam.system.build_system`)."""
-        return build_system(self.beam, self.vehicle, self.motion, modes=self.modes, gravity=self.gravity,
-                            irregularity=self.irregularity)
+        return build_system(self.beam, self.vehicle, self.motion, basis=self.build_basis(), modes=self.modes,
+                            gravity=self.gravity, irregularity=self.irregularity)
 
     def run(self, system: System | None = None):
         """Build (unless given) and integrate; returns a :class:`~symbeam.response.Response`."""
@@ -684,7 +1139,21 @@ def parse_case(data: dict, source: str | None = None) -> Case:
 
     mo = data.get("model", {})
     basis = _choice(mo, "model", "basis", BASES, "modal")
-    modes = _integer(mo, "model", "modes", 6, low=1, high=MAX_MODES)
+    if basis == "modal" and "elements" in mo:
+        raise InputError("model.elements", _shown(mo["elements"]), _NO_ELEMENTS, hint=_FE_BASES)
+    if basis == "fe" and "modes" in mo:
+        raise InputError("model.modes", _shown(mo["modes"]), 'no modes with basis = "fe" (its coordinates are the '
+                         "nodal deflections and rotations)", hint='or basis = "fe_modal": modes of the finite element '
+                         "model")
+    modes = _integer(mo, "model", "modes", 6, low=1, high=MAX_MODES if basis == "modal" else None)
+    elements = None
+    if basis != "modal":
+        from .basis.fe import MAX_ELEMENTS
+        if "elements" not in mo:
+            raise InputError("model.elements", _MISSING, f"an integer from 1 to {MAX_ELEMENTS} (Hermite elements "
+                             f"along the beam); the key is required with basis = {basis!r}")
+        elements = _integer(mo, "model", "elements", None, low=1, high=MAX_ELEMENTS)
+    layout = _parse_layout(b, basis)
 
     s = data.get("solver", {})
     solver = SolverSettings(method=_choice(s, "solver", "method", METHODS, "newmark"),
@@ -700,7 +1169,8 @@ def parse_case(data: dict, source: str | None = None) -> Case:
         _check_point(k, x, beam.length)
     return Case(beam=beam, vehicle=axles, motion=motion, modes=modes, basis=basis, solver=solver,
                 points=tuple(float(x) for x in raw), point_labels=tuple(point_label(x) for x in raw),
-                gravity=gravity, name=name, description=description, source=source, irregularity=irregularity)
+                gravity=gravity, name=name, description=description, source=source, irregularity=irregularity,
+                elements=elements, layout=layout)
 
 
 def _wheel_axle(kind: str, v: dict):
