@@ -60,9 +60,9 @@ class DamperBasis(Basis):
     def shapes(self, x, beam: BeamSymbols):
         return ca.vertcat(self.beam_basis.shapes(x, beam), ca.SX.zeros(self.extra))
 
-    def natural_frequencies(self, beam) -> np.ndarray:
-        """The bare beam's natural frequencies (rad/s)."""
-        return self.beam_basis.natural_frequencies(beam)
+    def natural_frequencies(self, beam, count: int | None = None) -> np.ndarray:
+        """The bare beam's natural frequencies (rad/s): all, or the lowest ``count``."""
+        return self.beam_basis.natural_frequencies(beam, count=count)
 
     def _dense_only(self, *args, **kwargs):
         raise InputError("solver.solve", "structured", "'dense' for a system with a tuned mass damper "

@@ -26,6 +26,10 @@ import numpy as np
 from .response import Response
 from .vehicles import SprungWheel, TwoMassVehicle
 
+#: summary.json lists at most this many (the lowest) natural frequencies: a fine finite
+#: element mesh has thousands, and computing them all is a dense eigenproblem
+SUMMARY_FREQUENCIES = 200
+
 __all__ = ["response_columns", "write_csv", "summary", "write_summary"]
 
 
@@ -76,7 +80,7 @@ def summary(response: Response, points, labels=None, name: str = "case") -> dict
         "steps": response.steps,
         "samples": response.n_samples,
         "exit_time_s": response.exit_time,
-        "natural_frequencies_rad_s": [float(w) for w in system.natural_frequencies()],
+        "natural_frequencies_rad_s": [float(w) for w in system.natural_frequencies(SUMMARY_FREQUENCIES)],
         "points": [],
         "contact_loss": [],
         "parameters": dict(zip(system.parameter_names, (float(v) for v in response.p))),

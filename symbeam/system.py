@@ -236,9 +236,9 @@ class System:
         return self._cached("exit_time", lambda: ca.Function("exit_time", [self.p], [self.exit_time_expr()],
                                                              ["p"], ["T"]))
 
-    def natural_frequencies(self) -> np.ndarray:
-        """omega_n (rad/s) of the basis for the case's beam."""
-        return self.basis.natural_frequencies(self.beam)
+    def natural_frequencies(self, count: int | None = None) -> np.ndarray:
+        """omega_n (rad/s) of the basis for the case's beam: all, or the lowest ``count``."""
+        return np.asarray(self.basis.natural_frequencies(self.beam, count=count))
 
 
 def build_system(beam: Beam, vehicle, motion: Motion, *, basis: Basis | None = None, modes: int = 6,

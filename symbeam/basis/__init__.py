@@ -57,6 +57,10 @@ class Basis:
     def stiffness(self, beam: BeamSymbols) -> ca.SX:  # pragma: no cover - interface
         raise NotImplementedError
 
+    def natural_frequencies(self, beam, count: int | None = None):  # pragma: no cover - interface
+        """omega_n (rad/s) for a numeric :class:`~symbeam.beam.Beam`: all, or the lowest ``count``."""
+        raise NotImplementedError
+
     def flexural_rigidity_at(self, x, beam: BeamSymbols):
         """EI at x (N m^2); uniform by default (a basis with segments overrides it)."""
         return beam.flexural_rigidity

@@ -145,7 +145,11 @@ def generalized_modes(mass, stiffness, count: int, *, vectors: bool = True):
     n = mass.shape[0]
     count = max(1, min(int(count), n))
     if n > 300 and count < n // 4:
-        mu, vec = scipy.sparse.linalg.eigsh(mass.tocsc(), k=count, M=stiffness.tocsc(), which="LA")
+        # a fixed start vector: ARPACK's default is random, which made the modes (and every
+        # result of a FE-modal basis) differ from run to run at the 1e-9 level. Seeded noise,
+        # not ones: a constant vector has no component along the antisymmetric modes.
+        start = np.random.default_rng(0).standard_normal(n)
+        mu, vec = scipy.sparse.linalg.eigsh(mass.tocsc(), k=count, M=stiffness.tocsc(), which="LA", v0=start)
     else:
         mu, vec = scipy.linalg.eigh(mass.toarray(), stiffness.toarray(), subset_by_index=[n - count, n - 1])
     order = np.argsort(mu)[::-1]

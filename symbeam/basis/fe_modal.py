@@ -130,9 +130,13 @@ class FiniteElementModalBasis(Basis):
         diag = ca.diag(c_m * self.mass(beam) + c_c * self.damping(beam) + c_k * self.stiffness(beam))
         return rhs / ca.repmat(diag, 1, rhs.shape[1])
 
-    def natural_frequencies(self, beam: Beam | None = None) -> np.ndarray:
-        """omega_n (rad/s) of the reduced model for a numeric beam (default: the nominal one)."""
-        beam = self.beam if beam is None else beam
+    def natural_frequencies(self, beam: Beam | None = None, count: int | None = None) -> np.ndarray:
+        """omega_n (rad/s) of the reduced model for a numeric beam (default: the nominal one);
+        all, or the lowest ``count``."""
+        omega = self._natural_frequencies(self.beam if beam is None else beam)
+        return omega if count is None else omega[:count]
+
+    def _natural_frequencies(self, beam: Beam) -> np.ndarray:
         if beam is self.beam:
             return self.nominal_frequencies.copy()
         k = (beam.flexural_rigidity / beam.length**3 * self._k_hat + self._s_t + self._s_r / beam.length**2)

@@ -164,9 +164,10 @@ class ModalBasis(Basis):
             out.append(a * ca.cos(arg) + b * ca.sin(arg) + c * ca.exp(-arg) + d * ca.exp(arg - float(beta)))
         return ca.vertcat(*out)
 
-    def natural_frequencies(self, beam) -> np.ndarray:
-        """omega_n (rad/s) for a numeric :class:`symbeam.beam.Beam`."""
-        return self.betas**2 / beam.length**2 * np.sqrt(beam.flexural_rigidity / beam.mass_per_length)
+    def natural_frequencies(self, beam, count: int | None = None) -> np.ndarray:
+        """omega_n (rad/s) for a numeric :class:`symbeam.beam.Beam`: all, or the lowest ``count``."""
+        omega = self.betas**2 / beam.length**2 * np.sqrt(beam.flexural_rigidity / beam.mass_per_length)
+        return omega if count is None else omega[:count]
 
     def _omega(self, beam: BeamSymbols) -> ca.SX:
         return ca.DM(self.betas**2) / beam.length**2 * ca.sqrt(beam.flexural_rigidity / beam.mass_per_length)

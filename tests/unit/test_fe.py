@@ -457,3 +457,18 @@ def test_bending_moment_uses_the_segment_rigidity():
         _, moment = system.field(x, q, p)
         # sign: v'' < 0 under a downward tip force (hogging), so EI v'' = -P (L - x)
         assert float(moment) == pytest.approx(-force * (8.0 - x), rel=1e-9)
+
+
+def test_fe_modal_basis_is_deterministic_on_large_meshes():
+    """Above 300 DOFs the eigenproblem goes to ARPACK, whose default start vector is random:
+    two builds must still give bit-identical modes (a fixed start vector)."""
+    from symbeam import Beam
+    from symbeam.basis.fe import FiniteElementBasis
+    from symbeam.basis.fe_modal import FiniteElementModalBasis
+
+    beam = Beam(40.0, 3.0e10, 1.0, 5000.0, "pinned-pinned")
+    fe = FiniteElementBasis(beam, 160)
+    assert fe.n_dof > 300
+    one, two = FiniteElementModalBasis(fe, 8), FiniteElementModalBasis(fe, 8)
+    assert np.array_equal(one.nominal_frequencies, two.nominal_frequencies)
+    assert np.array_equal(one.vectors, two.vectors)
