@@ -30,7 +30,7 @@ from .vehicles import SprungWheel, TwoMassVehicle
 #: element mesh has thousands, and computing them all is a dense eigenproblem
 SUMMARY_FREQUENCIES = 200
 
-__all__ = ["response_columns", "write_csv", "summary", "write_summary"]
+__all__ = ["response_columns", "write_columns", "write_csv", "summary", "write_summary"]
 
 
 def _axle_name(base: str, unit: str, k: int, n: int) -> str:
@@ -59,16 +59,20 @@ def response_columns(response: Response, points, labels=None) -> dict[str, np.nd
     return cols
 
 
-def write_csv(response: Response, path: str | Path, points, labels=None) -> Path:
-    """Write ``response.csv`` (full double precision)."""
-    cols = response_columns(response, points, labels)
+def write_columns(columns: dict, path: str | Path) -> Path:
+    """Write named columns (name -> equal-length arrays) as CSV, full double precision (NaN as ``nan``)."""
     path = Path(path)
     with path.open("w", newline="") as fh:
         writer = csv.writer(fh)
-        writer.writerow(cols.keys())
-        for row in np.column_stack(list(cols.values())):
+        writer.writerow(columns.keys())
+        for row in np.column_stack(list(columns.values())):
             writer.writerow(repr(float(v)) for v in row)
     return path
+
+
+def write_csv(response: Response, path: str | Path, points, labels=None) -> Path:
+    """Write ``response.csv`` (full double precision)."""
+    return write_columns(response_columns(response, points, labels), path)
 
 
 def summary(response: Response, points, labels=None, name: str = "case") -> dict:

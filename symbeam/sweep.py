@@ -37,7 +37,6 @@ DAF of a vehicle whose axles' weights are unknown here (a new axle type).
 
 from __future__ import annotations
 
-import csv
 import logging
 import math
 import time
@@ -53,7 +52,7 @@ from .integrate import after_exit_steps as _after_exit_steps
 from .integrate.newmark import default_solve, newmark_function
 from .motion import Motion
 from .system import System
-from .validation import check_integer, is_real
+from .validation import check_integer, check_points, is_real
 
 __all__ = ["SweepResult", "sweep", "sweep_function", "static_deflection", "static_function", "parse_speeds",
            "plot_sweep", "run_sweep", "CHUNK", "STATIC_SCAN"]
@@ -65,21 +64,7 @@ CHUNK = 64
 
 
 def _check_points(system: System, points) -> tuple[float, ...]:
-    length = system.beam.length
-    if points is None:
-        return (0.5 * length,)
-    if is_real(points):
-        points = (points,)
-    try:
-        values = tuple(points)
-    except TypeError:
-        raise InputError("points", points, "a position x (m) or a sequence of them, 0 <= x <= L") from None
-    if not values:
-        raise InputError("points", points, "at least one position x (m), 0 <= x <= L")
-    for k, x in enumerate(values):
-        if not is_real(x) or not math.isfinite(x) or not 0 <= x <= length:
-            raise InputError(f"points[{k}]", x, f"a position on the beam, 0 <= x <= {length:g} m")
-    return tuple(float(x) for x in values)
+    return check_points(system.beam.length, points)
 
 
 def sweep_function(system: System, points=None, *, steps: int = 500, after_exit_steps: int = 0,
@@ -210,14 +195,8 @@ class SweepResult:
 
     def write_csv(self, path: str | Path) -> Path:
         """Write ``sweep.csv`` (full double precision; NaN written as ``nan``)."""
-        cols = self.columns()
-        path = Path(path)
-        with path.open("w", newline="") as fh:
-            writer = csv.writer(fh)
-            writer.writerow(cols.keys())
-            for row in np.column_stack(list(cols.values())):
-                writer.writerow(repr(float(v)) for v in row)
-        return path
+        from .export import write_columns
+        return write_columns(self.columns(), path)
 
     def worst(self) -> dict:
         """Per point: the speed (m/s) and value of the largest |peak deflection|, DAF and acceleration."""

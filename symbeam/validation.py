@@ -12,7 +12,8 @@ import numpy as np
 
 from .errors import InputError
 
-__all__ = ["is_real", "is_integer", "check_positive", "check_real", "check_nonnegative", "check_integer"]
+__all__ = ["is_real", "is_integer", "check_positive", "check_real", "check_nonnegative", "check_integer",
+           "check_points"]
 
 
 def is_real(value: object) -> bool:
@@ -60,3 +61,24 @@ def check_integer(field: str, value: object, low: int, high: int | None = None) 
     if not is_integer(value) or value < low or (high is not None and value > high):
         raise InputError(field, value, allowed)
     return int(value)
+
+
+def check_points(length: float, points) -> tuple[float, ...]:
+    """Output positions x (m) on a beam of ``length``: one number or a sequence, 0 <= x <= L.
+
+    ``None`` gives mid-span.
+    """
+    if points is None:
+        return (0.5 * length,)
+    if is_real(points):
+        points = (points,)
+    try:
+        values = tuple(points)
+    except TypeError:
+        raise InputError("points", points, "a position x (m) or a sequence of them, 0 <= x <= L") from None
+    if not values:
+        raise InputError("points", points, "at least one position x (m), 0 <= x <= L")
+    for k, x in enumerate(values):
+        if not is_real(x) or not math.isfinite(x) or not 0 <= x <= length:
+            raise InputError(f"points[{k}]", x, f"a position on the beam, 0 <= x <= {length:g} m")
+    return tuple(float(x) for x in values)

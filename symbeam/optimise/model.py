@@ -28,7 +28,6 @@ no static reference here yet.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import casadi as ca
@@ -39,7 +38,7 @@ from .. import motion as motion_mod
 from ..errors import InputError
 from ..integrate.newmark import default_solve, newmark_function
 from ..system import System
-from ..validation import check_integer, is_real
+from ..validation import check_integer, check_points, is_real
 from ..vehicles import MovingForce, MovingMass
 
 __all__ = ["ResponseModel", "StaticReference", "response_model", "static_reference"]
@@ -49,21 +48,7 @@ STATIC_SCAN = 2001
 
 
 def _check_points(system: System, points) -> tuple[float, ...]:
-    length = system.beam.length
-    if points is None:
-        return (0.5 * length,)
-    if is_real(points):
-        points = (points,)
-    try:
-        values = tuple(points)
-    except TypeError:
-        raise InputError("points", points, "a position x (m) or a sequence of them, 0 <= x <= L") from None
-    if not values:
-        raise InputError("points", points, "at least one position x (m), 0 <= x <= L")
-    for k, x in enumerate(values):
-        if not is_real(x) or not math.isfinite(x) or not 0 <= x <= length:
-            raise InputError(f"points[{k}]", x, f"a position on the beam, 0 <= x <= {length:g} m")
-    return tuple(float(x) for x in values)
+    return check_points(system.beam.length, points)
 
 
 @dataclass(frozen=True)
