@@ -13,7 +13,7 @@ whatever the speed: each V_jk is a smooth function of every parameter wherever t
 itself is smooth, and CasADi's AD differentiates it exactly (through ``mapaccum``).
 
 Static reference (SI units): the deflection of the beam alone under the vehicle's weights
-W_i (a moving force P; a moving mass Mw g) with the lead axle at X,
+W_i (a moving force P; g times the masses of any other axle) with the lead axle at X,
 
     K_s q_st(X) = -sum_i W_i phi(X - d_i) [axle i on the beam],   v_st(x_j; X) = phi(x_j)^T q_st(X),
 
@@ -22,8 +22,8 @@ load gives a dynamic amplification factor of 1), and the reference at x_j is the
 over X of v_st(x_j; X): a dense scan of X over [0, L + d] polished by bounded Brent
 minimisation. An attached tuned mass damper carries no static load (its weight is not
 applied, like the beam's), so the beam alone is the reference for damped systems too.
-Axle types other than moving forces and masses (sprung wheels, two-mass vehicles) have
-no static reference here yet.
+The computation is :func:`symbeam.sweep.static_deflection` (every axle type with a weight:
+P, or g times its masses); :func:`static_reference` adds the check that no point is on a support.
 """
 
 from __future__ import annotations
@@ -32,19 +32,15 @@ from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from .. import motion as motion_mod
 from ..errors import InputError
 from ..integrate.newmark import default_solve, newmark_function
 from ..system import System
 from ..validation import check_integer, check_points, is_real
-from ..vehicles import MovingForce, MovingMass
 
 __all__ = ["ResponseModel", "StaticReference", "response_model", "static_reference"]
 
-#: samples of the lead axle's position in the static scan (then polished by Brent)
-STATIC_SCAN = 2001
 
 
 def _check_points(system: System, points) -> tuple[float, ...]:
@@ -200,47 +196,10 @@ def static_reference(system: System, points=None, params=None) -> StaticReferenc
 
     See the module docstring; ``params`` defaults to the system's parameter vector.
     """
+    from ..sweep import static_deflection  # one static reference for the DAF, in sweep.py
+
     points = _check_points(system, points)
-    key = ("optimise.static", points)
-    if key not in system._functions:
-        system._functions[key] = _static_function(system, points)
-    f = system._functions[key]
-    p = system.defaults if params is None else np.asarray(params, dtype=float).ravel()
-    travel = system.travel
-    scan = np.linspace(0.0, travel, STATIC_SCAN)
-    values = np.asarray(f.map(STATIC_SCAN)(scan[None, :], p)).reshape(len(points), STATIC_SCAN)
-    out, where = np.empty(len(points)), np.empty(len(points))
-    for j in range(len(points)):
-        i = int(np.argmax(np.abs(values[j])))
-        lo, hi = scan[max(i - 1, 0)], scan[min(i + 1, STATIC_SCAN - 1)]
-        res = minimize_scalar(lambda x, j=j: -abs(float(f(x, p)[j])), bounds=(lo, hi), method="bounded",
-                              options={"xatol": 1e-10 * travel})
-        where[j] = float(res.x) if -res.fun >= abs(values[j, i]) else float(scan[i])
-        out[j] = float(f(where[j], p)[j])
+    out, where = static_deflection(system, points, params)
     if np.any(out == 0):
         raise InputError("points", points, "points where the static deflection is not zero (not on a support)")
     return StaticReference(points, out, where)
-
-
-def _static_function(system: System, points: tuple[float, ...]) -> ca.Function:
-    """(X, p) -> v_st(x_j; X): static deflection at the points with the lead axle at X."""
-    basis = getattr(system.basis, "beam_basis", system.basis)
-    beam = system.beam_symbols
-    lead = ca.SX.sym("X")
-    load = ca.SX.zeros(basis.n_dof)
-    zeros = ca.SX.zeros(system.n_dof)
-    for k, (axle, term) in enumerate(zip(system.axles, system.terms)):
-        if not isinstance(axle, (MovingForce, MovingMass)):
-            raise InputError(f"vehicle[{k}]", type(axle).__name__,
-                             "moving forces and moving masses for a static reference (DAF); other vehicles: pending")
-        # the axle's weight: its contact force with the beam at rest (P, or Mw g)
-        weight = ca.substitute(term.contact_force, ca.vertcat(system.q, system.qd, system.qdd),
-                               ca.vertcat(zeros, zeros, zeros))
-        weight = ca.substitute(weight, system.t, ca.SX(0))
-        x = lead - axle.offset
-        tol = 1e-9 * beam.length
-        on = ca.logic_and(x >= -tol, x <= beam.length + tol)
-        load -= on * weight * basis.shapes(ca.if_else(on, x, 0.5 * beam.length), beam)
-    q_static = basis.solve_structural(0, 0, 1, beam, load)
-    rows = [ca.dot(basis.shapes(ca.SX(x), beam), q_static) for x in points]
-    return ca.Function("static_deflection", [lead, system.p], [ca.vertcat(*rows)], ["X", "p"], ["deflection"])

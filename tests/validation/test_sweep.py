@@ -134,15 +134,35 @@ def test_hslm_resonance(order):
 
 
 def test_static_reference():
-    """The DAF's static deflection: optimise.static_reference's for forces and masses (the same
-    scan and polish), and a two-mass vehicle weighs Mw + Mv like one moving mass of that mass."""
+    """The DAF's static deflection against an independent modal sum (NumPy, the analytic modes):
+    v_st(x; X) = sum_n phi_n(x) (-sum_i W_i phi_n(X - d_i)) / (m L omega_n^2), at the position found
+    and as the extreme over a dense scan of X; optimise.static_reference returns the same; a
+    two-mass vehicle weighs Mw + Mv like one moving mass of that mass."""
+    from symbeam.basis.modal import mode_values
+
     group = axle_group([0.0, 2.5, 17.0], masses=[9000.0, 9000.0, 4000.0]) + (MovingForce(6e4, offset=20.0),)
     system = build_system(BRIDGE, group, Motion(40.0), modes=5)
     points = (12.5, 3.0, 20.0)
     ours, where = static_deflection(system, points)
+    length = BRIDGE.length
+    offsets = np.array([a.offset for a in group])
+    weights = np.array([9000.0, 9000.0, 4000.0]) * 9.81
+    weights = np.append(weights, 6e4)
+    stiffness = BRIDGE.mass * system.natural_frequencies() ** 2  # m L omega_n^2
+
+    def static(x, lead):
+        xs = lead - offsets
+        on = (xs >= 0) & (xs <= length)
+        load = -(weights[on, None] * mode_values("pinned-pinned", 5, xs[on] / length)).sum(axis=0)
+        return mode_values("pinned-pinned", 5, x / length) @ (load / stiffness)
+
+    scan = np.linspace(0.0, system.travel, 4001)
+    for j, x in enumerate(points):
+        assert ours[j] == pytest.approx(static(x, where[j]), rel=1e-12)
+        # the extreme over the lead position: no scanned position gives a larger |v_st|
+        assert abs(ours[j]) >= max(abs(static(x, lead)) for lead in scan) * (1 - 1e-12)
     theirs = static_reference(system, points)
-    assert np.allclose(ours, theirs.deflection, rtol=1e-12, atol=0)
-    assert np.allclose(where, theirs.wheel_position, rtol=0, atol=1e-6)
+    assert np.array_equal(ours, theirs.deflection) and np.array_equal(where, theirs.wheel_position)
     vehicle = TwoMassVehicle(wheel_mass=5000.0, body_mass=20000.0, suspension_stiffness=2e6,
                              suspension_damping=5e4, initial="zero")
     two_mass = build_system(BRIDGE, vehicle, Motion(40.0), modes=5)
