@@ -37,6 +37,7 @@ from dataclasses import dataclass
 import casadi as ca
 
 from .basis import Basis, BeamSymbols
+from .errors import InputError
 from .vehicles import MovingForce, MovingMass, SprungWheel, TwoMassVehicle
 
 __all__ = ["AxleTerms", "axle_terms", "ON_BEAM_TOLERANCE", "static_compression"]
@@ -85,7 +86,7 @@ def _contact_law(axle: SprungWheel, stiffness, delta):
 def axle_terms(basis: Basis, beam: BeamSymbols, axle, *, t: ca.SX, q: ca.SX, qd: ca.SX, qdd: ca.SX,
                position: ca.SX, load: ca.SX | None = None, gravity: ca.SX, parameters: dict | None = None,
                own: tuple[ca.SX, ca.SX, ca.SX] | None = None, coordinates: tuple[int, ...] = (),
-               profile=None) -> AxleTerms:
+               profile=None, on_beam: float | None = None) -> AxleTerms:
     """Build the axle's terms.
 
     Parameters
@@ -111,12 +112,22 @@ def axle_terms(basis: Basis, beam: BeamSymbols, axle, *, t: ca.SX, q: ca.SX, qd:
     profile
         The irregularity (an :class:`~symbeam.irregularity.Profile`) or None; its
         ``expression(x)`` gives r(x) (m).
+    on_beam
+        None (default): the axle is on the beam while -tol <= X_k <= L + tol, tested at
+        every t. 1 or 0: the axle is taken to be on (off) the beam whatever X_k, so the
+        switch and everything it multiplies fold away symbolically; for
+        :mod:`symbeam.integrate.tabulated`, which knows where the axle is at each step.
     """
     if parameters is None:
         parameters = {axle.parameters()[0][0]: load}
     length = beam.length
     tol = ON_BEAM_TOLERANCE * length
-    on = ca.logic_and(position >= -tol, position <= length + tol)
+    if on_beam is None:
+        on = ca.logic_and(position >= -tol, position <= length + tol)
+    elif on_beam in (0, 1) and not isinstance(on_beam, bool):
+        on = ca.SX(float(on_beam))
+    else:
+        raise InputError("on_beam", on_beam, "None, 0 or 1")
     # Off the beam the shapes are evaluated at mid-span (then multiplied by 0), so that
     # exponentials of far-away positions never overflow; if_else keeps the derivative of
     # the branch taken, so the convective terms are exact up to the ends.

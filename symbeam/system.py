@@ -242,7 +242,7 @@ class System:
 
 
 def build_system(beam: Beam, vehicle, motion: Motion, *, basis: Basis | None = None, modes: int = 6,
-                 gravity: float = GRAVITY, irregularity=None) -> System:
+                 gravity: float = GRAVITY, irregularity=None, on_beam: float | None = None) -> System:
     """Build the symbolic system for ``vehicle`` (an axle or a list of axles) on ``beam``.
 
     Parameters
@@ -262,6 +262,11 @@ def build_system(beam: Beam, vehicle, motion: Motion, *, basis: Basis | None = N
     irregularity
         The track's vertical profile r(x) under every wheel (a
         :class:`~symbeam.irregularity.Profile`), or None.
+    on_beam
+        None (default): each axle is on the beam while its position is within the span.
+        1 or 0: every axle is taken to be on (off) the beam at all times (see
+        :func:`symbeam.coupling.axle_terms`); a building block of
+        :mod:`symbeam.integrate.tabulated`, not a model of its own.
 
     The parameters are the beam's, ``gravity``, ``speed``, ``acceleration``, then each
     axle's (``axle.parameters()``, suffixed ``_2``, ``_3`` ... for the second, third axle),
@@ -310,7 +315,7 @@ def build_system(beam: Beam, vehicle, motion: Motion, *, basis: Basis | None = N
         parameters = {name: sym[_suffixed(name, k)] for name, _ in axle.parameters()}
         terms.append(axle_terms(basis, beam_sym, axle, t=t, q=q, qd=qd, qdd=qdd, position=lead - axle.offset,
                                 gravity=sym["gravity"], parameters=parameters, own=own, coordinates=index,
-                                profile=profile))
+                                profile=profile, on_beam=on_beam))
     residual = basis.mass(beam_sym) @ qdd + basis.damping(beam_sym) @ qd + basis.stiffness(beam_sym) @ q
     for tm in terms:
         residual += tm.shapes * tm.contact_force

@@ -44,6 +44,9 @@ class Basis:
     n_dof: int
     #: "diagonal" when mass, damping and stiffness are all diagonal, "banded" for elements, else "general"
     structure: str = "general"
+    #: True if phi(x) = psi(x / L) with psi independent of every parameter, so that the shapes at
+    #: fixed fractions of the span can be tabulated (:mod:`symbeam.integrate.tabulated`)
+    scale_free_shapes: bool = False
 
     def shapes(self, x: ca.SX, beam: BeamSymbols) -> ca.SX:  # pragma: no cover - interface
         raise NotImplementedError

@@ -145,6 +145,7 @@ class ModalBasis(Basis):
     """
 
     structure = "diagonal"
+    scale_free_shapes = True  #: the modes are functions of xi = x / L alone
 
     def __init__(self, supports: str, n_modes: int):
         self.supports = supports
