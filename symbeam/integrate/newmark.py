@@ -136,15 +136,20 @@ def step_function(system: System, beta: float = 0.25, gamma: float = 0.5, solve:
     return ca.Function("newmark_step", [z, t1, h, p], [ca.cse(z1)], ["z", "t1", "h", "p"], ["z1"])
 
 
-def split_step(step: ca.Function) -> tuple[ca.Function, ca.Function]:
+def split_step(step: ca.Function, *, reciprocals: bool = False) -> tuple[ca.Function, ca.Function]:
     """Split a step (z, t1, h, p) -> z1 into its state-free part and the recursion.
 
     Returns ``table``: (t1, h, p) -> (g_t, g_c), every maximal subexpression of the step
-    that does not depend on the state z: in g_t those that depend on the time t1 (the
-    shapes at the axles, the axle rows), in g_c those that do not (the structural inverse,
-    the h-constants); and ``core``: (z, g_t, g_c) -> z1, such that
-    ``core(z, *table(t1, h, p))`` performs the operations of ``step(z, t1, h, p)``, one
-    for one (``ca.extract_parametric``): the result is the same to the last bit.
+    that does not depend on the state z: in g_t those that depend on t1 (the shapes at the
+    axles, the axle rows; t1 may be a column, e.g. a table of shape values), in g_c those
+    that do not (the structural inverse, the h-constants); and ``core``: (z, g_t, g_c) -> z1,
+    such that ``core(z, *table(t1, h, p))`` performs the operations of ``step(z, t1, h, p)``,
+    one for one (``ca.extract_parametric``): the result is the same to the last bit.
+
+    ``reciprocals=True``: the entries of g_c that the core only divides by (the modal
+    diagonal of the structural matrix) are returned as their reciprocals and the core
+    multiplies by them: one division per traversal instead of one per step, at the cost
+    of one rounding (results within a few units in the last place of the exact split).
     """
     z, t1, h, p = step.sx_in()
     z1 = step(z, t1, h, p)
@@ -156,9 +161,52 @@ def split_step(step: ca.Function) -> tuple[ca.Function, ca.Function]:
         groups.append((ca.vertcat(*[symbols[k] for k in chosen]) if chosen else ca.SX(0, 1),
                        ca.densify(ca.vertcat(*[parts[k] for k in chosen])) if chosen else ca.SX(0, 1)))
     (g_t, e_t), (g_c, e_c) = groups
+    if reciprocals and g_c.shape[0]:
+        core_expr, e_c = invert_divisors(ca.Function("probe", [z, g_t, g_c], [core_expr]), 2, e_c)
     table = ca.Function("newmark_table", [t1, h, p], [e_t, e_c], ["t1", "h", "p"], ["g_t", "g_c"])
     core = ca.Function("newmark_core", [z, g_t, g_c], [core_expr], ["z", "g_t", "g_c"], ["z1"])
     return table, core
+
+
+def invert_divisors(f: ca.Function, index: int, values: ca.SX) -> tuple[ca.SX, ca.SX]:
+    """Multiply by reciprocals instead of dividing by the entries of input ``index`` of the SX Function ``f``.
+
+    ``values`` are the expressions that input stands for. Returns (output 0 of ``f`` with the
+    entries that it only divides by replaced by their reciprocals, so that x / g becomes
+    x * r; ``values`` with those entries replaced by 1 / value). Each such division then costs
+    one multiplication where ``f`` is called, and one division where ``values`` are computed.
+    """
+    inputs = f.sx_in()
+    expr = f.call(inputs)[0]
+    inverted = _divisor_only_inputs(f, index)
+    if not inverted:
+        return expr, values
+    g = inputs[index]
+    r = ca.SX.sym("r", len(inverted))
+    expr = ca.substitute(expr, ca.vertcat(*[g[j] for j in inverted]), 1 / r)  # x / (1 / r) folds to x * r
+    expr = ca.substitute(expr, r, ca.vertcat(*[g[j] for j in inverted]))
+    values = ca.vertcat(*[1 / values[j] if j in inverted else values[j] for j in range(values.shape[0])])
+    return expr, values
+
+
+def _divisor_only_inputs(f: ca.Function, index: int) -> list[int]:
+    """Entries of input ``index`` of the SX Function ``f`` that it uses as divisors and in no other way."""
+    f = ca.Function(f.name(), f.sx_in(), f.call(f.sx_in()), {"live_variables": False})  # one work slot per value
+    source: dict[int, int] = {}
+    uses: dict[int, set] = {}
+    for k in range(f.n_instructions()):
+        op, i, o = f.instruction_id(k), f.instruction_input(k), f.instruction_output(k)
+        if op == ca.OP_INPUT:
+            if i[0] == index:
+                source[o[0]] = i[1]
+        elif op == ca.OP_OUTPUT:
+            if i[0] in source:
+                uses.setdefault(source[i[0]], set()).add(False)
+        elif op != ca.OP_CONST:
+            for position, w in enumerate(i):
+                if w in source:
+                    uses.setdefault(source[w], set()).add(op == ca.OP_DIV and position == 1)
+    return sorted(j for j, u in uses.items() if u == {True})
 
 
 def _rows(f: ca.Function, args: list, widths: list[int]) -> list[ca.MX]:
@@ -259,9 +307,9 @@ CHUNK_STEPS = 500
 
 
 def _chunk_function(table: ca.Function, core: ca.Function, width: int, block: int, n_parameters: int) -> ca.Function:
-    """``width`` steps: (z, t (1 x width), h, p) -> Z (3n x width)."""
+    """``width`` steps: (z, t (r x width), h, p) -> Z (3n x width); r = 1 (the times) or the rows of a table."""
     z = ca.MX.sym("z", core.size1_in(0))
-    t = ca.MX.sym("t", 1, width)
+    t = ca.MX.sym("t", table.size1_in(0), width)
     h = ca.MX.sym("h")
     p = ca.MX.sym("p", n_parameters)
     g_t, g_c = _rows(table, [t, h, p], [width, 1])
@@ -331,19 +379,21 @@ def newmark_function(system: System, steps: int = 500, *, after_exit_steps: int 
     return f
 
 
-def _roll_steps(step: ca.Function, z0: ca.MX, times: ca.MX, h: ca.MX, p: ca.MX, layout: str) -> ca.MX:
-    """The states after each step at ``times`` (1 x N) from z0, in the chosen layout."""
+def _roll_steps(step: ca.Function, z0: ca.MX, times: ca.MX, h: ca.MX, p: ca.MX, layout: str, *,
+                reciprocals: bool = False) -> ca.MX:
+    """The states after each step at ``times`` (r x N: times, or table columns) from z0, in the chosen layout."""
     if layout == "split" and step.n_instructions() <= SPLIT_LIMIT:
         try:
-            return _split_traversal(step, z0, times, h, p)
+            return _split_traversal(step, z0, times, h, p, reciprocals=reciprocals)
         except NotImplementedError:  # an SX operation that _rows cannot evaluate row-wise
             pass
     return step.mapaccum("newmark_steps", times.shape[1])(z0, times, h, p)
 
 
-def _split_traversal(step: ca.Function, z0: ca.MX, times: ca.MX, h: ca.MX, p: ca.MX) -> ca.MX:
-    """The states after each of the steps at ``times`` (1 x N), by chunks of the split step."""
-    table, core = split_step(step)
+def _split_traversal(step: ca.Function, z0: ca.MX, times: ca.MX, h: ca.MX, p: ca.MX, *,
+                     reciprocals: bool = False) -> ca.MX:
+    """The states after each of the steps at ``times`` (r x N), by chunks of the split step."""
+    table, core = split_step(step, reciprocals=reciprocals)
     total, n_p = times.shape[1], p.shape[0]
     block = max(1, min(MAX_BLOCK, total, BLOCK_INSTRUCTIONS // max(1, core.n_instructions())))
     width = min(total, block * max(1, CHUNK_STEPS // block))
