@@ -1,0 +1,353 @@
+"""Newmark traversals with the shapes at the wheel tabulated: constant speed, a fixed number of steps.
+
+At constant speed c, with N equal steps over the traversal [0, T], T = L / c, an axle with
+no offset is at X(t_k) = c k T / N = k L / N: in xi = X / L the wheel positions xi_k = k / N
+depend on no parameter. For a basis whose shapes depend on x and L only through xi
+(phi(x) = psi(x / L): the analytic modes, :attr:`symbeam.basis.Basis.scale_free_shapes`)
+the values psi(xi_k), psi'(xi_k), psi''(xi_k) (derivatives in xi) are numbers known when
+the traversal is built: a table, one column per step, fed to the step as an input in place
+of a sin, a cos and two exp per mode per step. Every parameter (L, E, I, m, zeta, g, c, the
+vehicle's) stays an input: x-derivatives are psi' / L and psi'' / L^2.
+
+The equations are still derived by CasADi's AD. The system is rebuilt with the shapes
+written as their second-order Taylor polynomial about a symbol xi_bar,
+
+    phi(x) = T0 + T1 s + T2 s^2 / 2,      s = x / L - xi_bar      (T0, T1, T2: 3n symbols),
+
+and :mod:`symbeam.coupling` differentiates it along the motion as for any basis:
+d2Y/dt2 = T0^T q'' + 2 (c / L) T1^T q' + (c / L)^2 T2^T q. Then xi_bar := x / L makes s
+vanish identically (CasADi folds xi - xi to 0), which leaves exactly the equations of the
+shapes with psi, psi', psi'' = T0, T1, T2 at the wheel: no derivative is typed in. The table
+holds those values, from the basis's own shape expression and its AD derivatives.
+
+Steps 1 .. N have every axle on the beam (xi_k in (0, 1]), the steps after the exit have
+them off, so the two are built as two systems (``on_beam`` = 1 and 0 in
+:func:`symbeam.system.build_system`) and the on-beam switch folds away. Time then enters
+the equations only through the position (which cancels) and the speed (constant), so t is
+set to 0: what depends on neither the table nor the state is computed once per traversal.
+
+Limits (:func:`tabulation_problem` names the one that applies):
+
+- constant speed. ``acceleration`` stays in p (the vector is the one every other Function
+  takes) but must be 0: the results are NaN otherwise, and their derivative with respect to
+  it is not available (the positions are frozen; :func:`symbeam.codegen.jacobian_function`
+  puts NaN in that column);
+- every axle at offset 0 (a single axle): with offsets d_k, xi = k (L + D) / (N L) - d_k / L
+  depends on L;
+- no track irregularity (r(X(t)) varies with the parameters at each step);
+- a basis with scale-free shapes (the analytic modes). Finite elements evaluate their
+  (cheap, polynomial) shapes at the wheel as before.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import casadi as ca
+import numpy as np
+
+from ..basis import Basis, BeamSymbols
+from ..errors import InputError
+from ..system import System, build_system
+from .newmark import (
+    LAYOUTS,
+    SPLIT_LIMIT,
+    _acceleration,
+    _check,
+    _roll_steps,
+    _rows,
+    default_solve,
+    invert_divisors,
+    split_step,
+    step_function,
+)
+
+__all__ = ["tabulation_problem", "check_tabulable", "shape_table", "tabulated_systems",
+           "tabulated_newmark_function", "tabulated_axle_outputs"]
+
+
+def tabulation_problem(system: System) -> str | None:
+    """Why the shapes of ``system`` cannot be tabulated, or None if they can.
+
+    Checks the model (basis, offsets, irregularity) and the case's own acceleration.
+    """
+    if not isinstance(system, System):
+        raise InputError("system", system, "a symbeam System (symbeam.build_system)")
+    if not getattr(system.basis, "scale_free_shapes", False):
+        return (f"its basis ({system.basis!r}) has shapes that do not depend on x / L alone (only the analytic "
+                "modes do)")
+    if any(a.offset != 0 for a in system.axles):
+        return "an axle has an offset, so its positions in x / L depend on the length L"
+    if system.irregularity is not None:
+        return "the track has an irregularity, whose values under the wheel vary with its parameters"
+    acceleration = float(system.defaults[system.parameter_names.index("acceleration")])
+    if acceleration != 0:
+        return f"the vehicle accelerates (acceleration = {acceleration:g} m/s^2): the table needs constant speed"
+    return None
+
+
+def check_tabulable(system: System, field: str = "tabulate") -> None:
+    """Raise InputError naming ``field`` if :func:`tabulation_problem` finds a reason."""
+    problem = tabulation_problem(system)
+    if problem is not None:
+        raise InputError(field, True, "a system whose shapes at the wheel can be tabulated",
+                         hint=f"{problem}; use tabulate=False")
+
+
+def shape_table(basis: Basis, steps: int) -> np.ndarray:
+    """(3n x (steps + 1)): psi, dpsi/dxi, d2psi/dxi2 of the basis at xi_k = k / steps, k = 0 .. steps.
+
+    Evaluated from the basis's own shape expression (at L = 1, where x = xi) and its AD
+    derivatives, the expressions the untabulated model evaluates at every step.
+    """
+    xi = ca.SX.sym("xi")
+    one = ca.SX(1.0)
+    psi = basis.shapes(xi, BeamSymbols(one, one, one, one, ca.SX(0.0)))
+    d1 = ca.jacobian(psi, xi)
+    d2 = ca.jacobian(d1, xi)
+    f = ca.Function("shape_table", [xi], [ca.vertcat(psi, d1, d2)])
+    grid = np.arange(steps + 1) / steps
+    return np.asarray(f.map(steps + 1)(grid.reshape(1, -1)), dtype=float)
+
+
+class _TaylorShapes(Basis):
+    """The shapes as T0 + T1 s + T2 s^2 / 2, s = x / L - xi_bar, with symbols T and xi_bar per call."""
+
+    def __init__(self, basis: Basis):
+        self.basis = basis
+        self.n_dof = basis.n_dof
+        self.structure = basis.structure
+        self.calls: list[tuple[ca.SX, ca.SX, ca.SX]] = []  # (T, xi_bar, xi) per shapes() call
+
+    def shapes(self, x, beam: BeamSymbols):
+        n = self.n_dof
+        k = len(self.calls)
+        table = ca.SX.sym(f"shape_table_{k + 1}", 3 * n)
+        xi_bar = ca.SX.sym(f"xi_bar_{k + 1}")
+        xi = x / beam.length
+        self.calls.append((table, xi_bar, xi))
+        s = xi - xi_bar
+        return table[:n] + table[n:2 * n] * s + table[2 * n:] * (s * s / 2)
+
+    def mass(self, beam):
+        return self.basis.mass(beam)
+
+    def damping(self, beam):
+        return self.basis.damping(beam)
+
+    def stiffness(self, beam):
+        return self.basis.stiffness(beam)
+
+    def solve_structural(self, c_m, c_c, c_k, beam, rhs):
+        return self.basis.solve_structural(c_m, c_c, c_k, beam, rhs)
+
+    def flexural_rigidity_at(self, x, beam):
+        return self.basis.flexural_rigidity_at(x, beam)
+
+    def natural_frequencies(self, beam, count=None):
+        return self.basis.natural_frequencies(beam, count)
+
+
+def _substituted(system: System, symbols: ca.SX, values: ca.SX) -> System:
+    """``system`` with ``symbols`` replaced by ``values`` in its residual and axle terms.
+
+    One substitution for all of them, so that the subexpressions they share (the wheel's
+    acceleration in its contact force and in the residual) stay shared.
+    """
+    slots = [(k, f.name) for k, tm in enumerate(system.terms) for f in dataclasses.fields(tm)
+             if isinstance(getattr(tm, f.name), ca.SX)]
+    new = ca.substitute([system.residual] + [getattr(system.terms[k], name) for k, name in slots], [symbols],
+                        [values])
+    changes: list[dict] = [{} for _ in system.terms]
+    for (k, name), expr in zip(slots, new[1:]):
+        changes[k][name] = expr
+    terms = [dataclasses.replace(tm, **c) for tm, c in zip(system.terms, changes)]
+    return dataclasses.replace(system, residual=new[0], terms=terms, _functions={})
+
+
+def tabulated_systems(system: System) -> tuple[System, System]:
+    """(on, off): ``system`` with every axle on the beam, its shapes from a table, and with every axle off it.
+
+    ``on.p`` is ``system.p`` followed by the table column (3n per axle: psi, psi', psi''
+    at the axle), named ``shape_table_<axle>_<i>``; ``off.p`` is ``system.p``. In both, the
+    time and the acceleration are 0 (see the module docstring). Raises InputError if the
+    system cannot be tabulated.
+    """
+    if "tabulated_systems" in system._functions:
+        return system._functions["tabulated_systems"]
+    check_tabulable(system)
+    taylor = _TaylorShapes(system.basis)
+    options = dict(basis=taylor, gravity=system.gravity, irregularity=None)
+    on = build_system(system.beam, system.axles, system.motion, on_beam=1, **options)
+    tables = ca.vertcat(*[c[0] for c in taylor.calls])
+    on = _substituted(on, ca.vertcat(*[c[1] for c in taylor.calls]), ca.vertcat(*[c[2] for c in taylor.calls]))
+    still = ca.vertcat(on.t, on.symbol("acceleration"))
+    on = _substituted(on, still, ca.DM.zeros(2))
+    names = on.parameter_names + tuple(f"{tables[i].name()}" for i in range(tables.shape[0]))
+    on = dataclasses.replace(on, p=ca.vertcat(on.p, tables), parameter_names=names,
+                             defaults=np.concatenate([on.defaults, np.zeros(tables.shape[0])]), _functions={})
+    off = build_system(system.beam, system.axles, system.motion, on_beam=0, basis=system.basis,
+                       gravity=system.gravity, irregularity=None)
+    off = _substituted(off, ca.vertcat(off.t, off.symbol("acceleration")), ca.DM.zeros(2))
+    system._functions["tabulated_systems"] = (on, off)
+    return on, off
+
+
+def _table(system: System, steps: int) -> np.ndarray:
+    """The table of every axle, stacked: (3n * axles) x (steps + 1)."""
+    single = shape_table(system.basis, steps)
+    return np.vstack([single] * system.n_axles)
+
+
+def _constant_speed_time(system: System) -> ca.Function:
+    """p -> T = (L + max offset) / c, the exit time at constant speed (s)."""
+    def build():
+        t = ca.substitute(system.exit_time_expr(), system.symbol("acceleration"), ca.SX(0))
+        return ca.Function("constant_speed_exit_time", [system.p], [t], ["p"], ["T"])
+    return system._cached("constant_speed_exit_time", build)
+
+
+def _guard(system: System, p: ca.MX) -> ca.MX:
+    """1 if the acceleration in p is 0, else NaN (the tabulated traversal holds for constant speed only)."""
+    acceleration = p[system.parameter_names.index("acceleration")]
+    return ca.if_else(acceleration == 0, 1, np.nan)
+
+
+def _hoisted(step: ca.Function) -> tuple[ca.Function, ca.Function]:
+    """(constants: (h, p) -> g, unit: (z, column, g) -> z1): the step with its per-traversal part taken out.
+
+    ``step`` is (z, column, h, p) -> z1. What depends on neither the state nor the column
+    (the structural inverse, the h-constants, products of parameters) is in g, computed
+    once; the unit does the rest, the column's part included (layout ``"step"``).
+    """
+    table, core = split_step(step)
+    column, h, p = table.sx_in()
+    e_t, e_c = table(column, h, p)
+    e_t, symbols, parts = ca.extract_parametric(e_t, ca.vertcat(h, p), {"extract_trivial": True})
+    g_c = ca.SX.sym("g_c", e_c.shape[0])
+    g_p = ca.vertcat(*symbols) if symbols else ca.SX(0, 1)
+    g = ca.SX.sym("g", e_c.shape[0] + g_p.shape[0])
+    z = core.sx_in(0)
+    z1 = ca.substitute(core(z, e_t, g_c), ca.vertcat(g_c, g_p), g)
+    values = ca.densify(ca.vertcat(e_c, *parts))
+    z1, values = invert_divisors(ca.Function("unit", [z, column, g], [z1]), 2, values)
+    unit = ca.Function("newmark_tabulated_step", [z, column, g], [ca.cse(z1)], ["z", "column", "g"], ["z1"])
+    constants = ca.Function("newmark_constants", [h, p], [values], ["h", "p"], ["g"])
+    return constants, unit
+
+
+def tabulated_newmark_function(system: System, steps: int = 500, *, after_exit_steps: int = 0, beta: float = 0.25,
+                               gamma: float = 0.5, solve: str = "auto", layout: str = "split") -> ca.Function:
+    """The traversal p -> (time, q, qd, qdd) of :func:`~symbeam.integrate.newmark.newmark_function`, tabulated.
+
+    The same Newmark scheme, the same inputs and outputs (``steps + after_exit_steps + 1``
+    columns), for systems that :func:`tabulation_problem` accepts; results agree with the
+    untabulated traversal to rounding (the shapes are evaluated at k / N instead of at
+    c t_k / L). NaN if the acceleration in p is not 0.
+
+    ``layout="split"`` (fastest in the virtual machine): the state-free part of the steps
+    (the table's combinations with the parameters) row-wise, then the recursion in blocks,
+    as :func:`~symbeam.integrate.newmark.newmark_function` does. ``layout="step"``: one call
+    per step of a unit that takes the table column and the per-traversal constants (the
+    smallest graph: the one to code-generate). Both divide once per traversal by the modal
+    diagonal and multiply by its reciprocal at each step.
+    """
+    if solve == "auto":
+        solve = default_solve(system)
+    _check(steps, after_exit_steps, beta, gamma, solve, layout)
+    if layout not in LAYOUTS:  # pragma: no cover - _check raises first
+        raise InputError("layout", layout, "one of " + ", ".join(LAYOUTS))
+    key = ("tabulated", steps, after_exit_steps, float(beta), float(gamma), solve, layout)
+    if system.nonlinear:
+        from . import structured
+        key += (structured.NEWTON_ITERATIONS,)
+    if key in system._functions:
+        return system._functions[key]
+    on, off = tabulated_systems(system)
+    n, n_p = system.n_dof, system.p.shape[0]
+    table = _table(system, steps)
+    width = table.shape[0]
+    # the on-beam step, (z, column, h, p) -> z1
+    full = step_function(on, beta, gamma, solve)
+    z, _, h_s, p_full = full.sx_in()
+    p_s, column = ca.SX.sym("p", n_p), ca.SX.sym("column", width)
+    z1 = full(z, 0, h_s, ca.vertcat(p_s, column))
+    on_step = ca.Function("newmark_on_step", [z, column, h_s, p_s],
+                          [ca.cse(z1) if full.n_instructions() <= SPLIT_LIMIT else z1], ["z", "column", "h", "p"],
+                          ["z1"])
+    zero = ca.SX.zeros(n)
+    a0 = _acceleration(on, 0, zero, zero, (0, 0), ca.vertcat(p_s, column), solve)
+    init = ca.Function("newmark_tabulated_init", [p_s, column], [a0], ["p", "column"], ["a0"])
+    p = ca.MX.sym("p", n_p)
+    h = _constant_speed_time(system)(p) / steps
+    a0 = init(p, ca.DM(table[:, 0]))
+    z0 = ca.vertcat(ca.MX.zeros(2 * n), a0) * _guard(system, p)  # NaN throughout unless at constant speed
+    columns = ca.DM(table[:, 1:])
+    if layout == "step" and on_step.n_instructions() <= SPLIT_LIMIT:
+        constants, unit = _hoisted(on_step)
+        g = constants(h, p)
+        states = unit.mapaccum("newmark_tabulated_steps", steps)(z0, columns, g)
+    else:
+        states = _roll_steps(on_step, z0, columns, h, p, layout, reciprocals=True)
+    total = steps + after_exit_steps
+    times = h * ca.DM(list(range(1, total + 1))).T
+    if after_exit_steps:
+        # free vibration from the right limit a(T+), every axle off the beam (see newmark_function)
+        free = step_function(off, beta, gamma, solve)
+        z_exit = states[:, -1]
+        d_s, v_s = ca.SX.sym("d", n), ca.SX.sym("v", n)
+        restart = ca.Function("newmark_restart", [d_s, v_s, p_s],
+                              [_acceleration(off, 0, d_s, v_s, (0, 0), p_s, solve)])
+        z_free = ca.vertcat(z_exit[:2 * n], restart(z_exit[:n], z_exit[n:2 * n], p))
+        states = ca.horzcat(states, _roll_steps(free, z_free, times[:, steps:], h, p, layout, reciprocals=True))
+    zs = ca.horzcat(z0, states)
+    f = ca.Function("newmark_tabulated", [p], [ca.horzcat(0, times), zs[:n, :], zs[n:2 * n, :], zs[2 * n:, :]],
+                    ["p"], ["time", "q", "qd", "qdd"])
+    system._functions[key] = f
+    return f
+
+
+def tabulated_axle_outputs(system: System, steps: int, after_exit_steps: int = 0) -> ca.Function:
+    """(time, q, qd, qdd, p) -> (position, acceleration, contact_force), axles x samples, tabulated.
+
+    The counterpart of ``system.axle_outputs`` for the samples of
+    :func:`tabulated_newmark_function`: samples 0 .. steps with the axles on the beam (shapes
+    from the table), the ``after_exit_steps`` after with them off; positions from the
+    system's motion (m), accelerations (m/s^2) and contact forces (N) from the tabulated
+    systems' own expressions.
+    """
+    key = ("tabulated_axle_outputs", steps, after_exit_steps)
+    if key in system._functions:
+        return system._functions[key]
+    on, off = tabulated_systems(system)
+    n, n_p = system.n_dof, system.p.shape[0]
+    samples = steps + after_exit_steps + 1
+    table = _table(system, steps)
+    t_s = ca.SX.sym("t")
+    position = ca.Function("axle_position", [t_s, system.p],
+                           [ca.substitute(ca.vertcat(*[tm.position for tm in system.terms]), system.t, t_s)])
+    p_s, column = ca.SX.sym("p", n_p), ca.SX.sym("column", table.shape[0])
+
+    def rows(s: System, with_table: bool) -> ca.Function:
+        values = [ca.vertcat(*[getattr(tm, name) for tm in s.terms]) for name in ("acceleration", "contact_force")]
+        args = [s.q, s.qd, s.qdd, s.p]
+        if with_table:
+            values = [ca.substitute(v, s.p, ca.vertcat(p_s, column)) for v in values]
+            args = [s.q, s.qd, s.qdd, p_s, column]
+        return ca.Function("axle_rows", args, [ca.cse(ca.densify(v)) for v in values])
+
+    time = ca.MX.sym("time", 1, samples)
+    q, qd, qdd = (ca.MX.sym(name, n, samples) for name in ("q", "qd", "qdd"))
+    p = ca.MX.sym("p", n_p)
+    m = steps + 1
+    # row-wise (one element-wise operation per instruction over all samples), as newmark's split layout
+    acc, force = _rows(rows(on, True), [q[:, :m], qd[:, :m], qdd[:, :m], p, ca.MX(ca.DM(table))], [m, m])
+    if after_exit_steps:
+        acc_off, force_off = _rows(rows(off, False), [q[:, m:], qd[:, m:], qdd[:, m:], p],
+                                   [after_exit_steps, after_exit_steps])
+        acc, force = ca.horzcat(acc, acc_off), ca.horzcat(force, force_off)
+    (where,) = _rows(position, [time, p], [samples])
+    f = ca.Function("axle_outputs_tabulated", [time, q, qd, qdd, p], [where, acc, force],
+                    ["time", "q", "qd", "qdd", "p"], ["position", "acceleration", "contact_force"])
+    system._functions[key] = f
+    return f

@@ -1,0 +1,6 @@
+"""Make ``unit_helpers`` (assertions shared by this folder) importable under --import-mode=importlib."""
+
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
