@@ -133,6 +133,9 @@ def _parser() -> argparse.ArgumentParser:
                     help="also generate a sweep of N traversals per call (peak deflections)")
     cg.add_argument("--cflags", help="compiler flags (default: -O3 -fno-math-errno -ffp-contract=off)")
     cg.add_argument("--no-build", action="store_true", help="write the sources only; do not compile")
+    cg.add_argument("--no-tabulate", action="store_true",
+                    help="evaluate the mode shapes at the wheel at every step (slower; needed for a vehicle that "
+                         "accelerates or brakes at run time). By default they are tabulated when the case allows")
     from .optimise.cli import add_optimise_parser
     add_optimise_parser(sub)
     return p
@@ -160,7 +163,8 @@ def main(argv: list[str] | None = None) -> int:
             from .codegen import DEFAULT_FLAGS, codegen_case
             flags = DEFAULT_FLAGS if args.cflags is None else tuple(shlex.split(args.cflags))
             written = codegen_case(args.case, _writable_folder(args.out), steps=args.steps, jacobian=args.jacobian,
-                                   sweep=args.sweep, build=not args.no_build, flags=flags)
+                                   sweep=args.sweep, build=not args.no_build, flags=flags,
+                                   tabulate=False if args.no_tabulate else "auto")
             print(f"wrote {', '.join(sorted(p.name for p in written.values()))} into {args.out}")
         elif args.command == "optimise":
             from .optimise.cli import run_optimise

@@ -44,13 +44,15 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import casadi as ca
+import numpy as np
 
 from .errors import InputError, SolverError
 from .system import System
 
 __all__ = ["CompilerWarning", "RESPONSE_OUTPUTS", "CSV_OUTPUTS", "DEFAULT_FLAGS", "CODEGEN_METHODS", "find_compiler",
            "cache_directory", "check_generable", "compile_function", "response_function", "jacobian_function",
-           "sweep_function", "compiled_traversal", "compiled_jacobian", "compiled_sweep", "write_standalone",
+           "sweep_function", "resolve_tabulate", "compiled_traversal", "compiled_jacobian", "compiled_sweep",
+           "write_standalone",
            "codegen_case", "build_commands"]
 
 #: every output :func:`response_function` can produce (rows: axles, output points or 1)
@@ -301,10 +303,30 @@ def _steps_after(system: System, steps: int, after_exit_steps: int | None) -> in
     return count(system, steps)
 
 
+def resolve_tabulate(system: System, tabulate="auto", traversal: ca.Function | None = None) -> bool:
+    """Whether the generated traversal tabulates the shapes at the wheel (:mod:`symbeam.integrate.tabulated`).
+
+    ``"auto"``: when the system allows it (a single axle of any type on the analytic modes,
+    no offset, no irregularity, the case at constant speed) and no ``traversal`` is given.
+    ``True``: required (InputError saying why not, if it cannot); ``False``: never.
+    """
+    if not (tabulate == "auto" or isinstance(tabulate, bool)):
+        raise InputError("tabulate", tabulate, "True, False or \"auto\"")
+    if tabulate is False or traversal is not None:
+        if tabulate is True:
+            raise InputError("tabulate", tabulate, "False or \"auto\" when a traversal Function is given")
+        return False
+    from .integrate.tabulated import check_tabulable, tabulation_problem
+    if tabulate is True:
+        check_tabulable(system)
+        return True
+    return tabulation_problem(system) is None
+
+
 def response_function(system: System, steps: int = 500, points=None, *, outputs=CSV_OUTPUTS,
                       after_exit_steps: int | None = None, beta: float = 0.25, gamma: float = 0.5,
                       solve: str = "structured", method: str = "newmark", name: str = "symbeam_response",
-                      layout: str = "step", traversal: ca.Function | None = None) -> ca.Function:
+                      layout: str = "step", traversal: ca.Function | None = None, tabulate="auto") -> ca.Function:
     """The traversal with its outputs, as one Function of the parameter vector.
 
     Parameters
@@ -335,6 +357,11 @@ def response_function(system: System, steps: int = 500, points=None, *, outputs=
     traversal
         The simulation p -> (time, q, qd, qdd) to wrap, with S columns each; by default
         :func:`symbeam.integrate.newmark.newmark_function` with the arguments above.
+    tabulate
+        Tabulate the shapes at the wheel (:func:`resolve_tabulate`; default ``"auto"``): the
+        traversal of :func:`symbeam.integrate.tabulated.tabulated_newmark_function`, several
+        times faster, equal to the untabulated one to rounding, valid at constant speed only
+        (NaN for a non-zero ``acceleration`` in p).
 
     Returns
     -------
@@ -346,7 +373,12 @@ def response_function(system: System, steps: int = 500, points=None, *, outputs=
     points = _check_points(system, points)
     n_after = _steps_after(system, steps, after_exit_steps)
     samples = steps + n_after + 1
-    if traversal is None:
+    tabulated = resolve_tabulate(system, tabulate, traversal)
+    if tabulated:
+        from .integrate.tabulated import tabulated_newmark_function
+        traversal = tabulated_newmark_function(system, steps, after_exit_steps=n_after, beta=beta, gamma=gamma,
+                                               solve=solve, layout=layout)
+    elif traversal is None:
         from .integrate.newmark import newmark_function
         traversal = newmark_function(system, steps, after_exit_steps=n_after, beta=beta, gamma=gamma, solve=solve,
                                      layout=layout)
@@ -368,7 +400,11 @@ def response_function(system: System, steps: int = 500, points=None, *, outputs=
         deflection = values["deflection"]
         values["deflection_min"] = ca.vertcat(*[ca.mmin(deflection[j, :]) for j in range(len(points))])
         values["deflection_max"] = ca.vertcat(*[ca.mmax(deflection[j, :]) for j in range(len(points))])
-    if {"wheel_position", "wheel_acceleration", "contact_force"} & set(outputs):
+    if {"wheel_position", "wheel_acceleration", "contact_force"} & set(outputs) and tabulated:
+        from .integrate.tabulated import tabulated_axle_outputs
+        position, acceleration, force = tabulated_axle_outputs(system, steps, n_after)(time, q, qd, qdd, p)
+        values.update(wheel_position=position, wheel_acceleration=acceleration, contact_force=force)
+    elif {"wheel_position", "wheel_acceleration", "contact_force"} & set(outputs):
         position, _, acceleration, force = system.axle_outputs.map(samples)(time, q, qd, qdd, p)
         values.update(wheel_position=position, wheel_acceleration=acceleration, contact_force=force)
     return ca.Function(name, [p], [ca.densify(values[o]) for o in outputs], ["p"], list(outputs))
@@ -377,19 +413,29 @@ def response_function(system: System, steps: int = 500, points=None, *, outputs=
 def jacobian_function(system: System, steps: int = 500, points=None, *, after_exit_steps: int | None = None,
                       beta: float = 0.25, gamma: float = 0.5, solve: str = "structured", method: str = "newmark",
                       name: str = "symbeam_jacobian", layout: str = "step",
-                      traversal: ca.Function | None = None) -> ca.Function:
+                      traversal: ca.Function | None = None, tabulate="auto") -> ca.Function:
     """p -> (deflection, d vec(deflection) / dp): the deflection history at the points and its Jacobian.
 
     ``deflection`` is (points x S) in m; the Jacobian is (points * S x n_p), rows in the
     column-major order of ``deflection`` (point fastest), columns as ``system.parameter_names``
-    (units m per unit of each parameter). Arguments as in :func:`response_function`.
+    (units m per unit of each parameter). Arguments as in :func:`response_function`. A
+    tabulated traversal holds at constant speed only: its column for ``acceleration`` is NaN
+    (the derivative is not available, not zero).
     """
+    tabulated = resolve_tabulate(system, tabulate, traversal)
     response = response_function(system, steps, points, outputs=("deflection",), after_exit_steps=after_exit_steps,
                                  beta=beta, gamma=gamma, solve=solve, method=method, name=f"{name}_response",
-                                 layout=layout, traversal=traversal)
+                                 layout=layout, traversal=traversal, tabulate=tabulated)
     p = ca.MX.sym("p", system.p.shape[0])
     deflection = response(p)
     jac = ca.densify(ca.jacobian(ca.vec(deflection), p))
+    if tabulated:
+        frozen = system.parameter_names.index("acceleration")
+        mask = ca.DM.ones(1, system.p.shape[0])
+        mask[frozen] = 0
+        nan = ca.DM.zeros(1, system.p.shape[0])
+        nan[frozen] = np.nan
+        jac = jac * ca.repmat(mask, jac.shape[0], 1) + ca.repmat(nan, jac.shape[0], 1)
     return ca.Function(name, [p], [deflection, jac], ["p"], ["deflection", "jacobian"])
 
 
@@ -397,7 +443,7 @@ def sweep_function(system: System, steps: int = 500, points=None, count: int = 1
                    outputs=("deflection_min", "deflection_max"), after_exit_steps: int | None = None,
                    beta: float = 0.25, gamma: float = 0.5, solve: str = "structured", method: str = "newmark",
                    name: str = "symbeam_sweep", layout: str = "step",
-                   traversal: ca.Function | None = None) -> ca.Function:
+                   traversal: ca.Function | None = None, tabulate="auto") -> ca.Function:
     """``count`` traversals in one call: P (n_p x count) -> each output, side by side.
 
     Column i of P is one parameter vector (e.g. the case's, with ``speed`` varied); output o
@@ -410,7 +456,7 @@ def sweep_function(system: System, steps: int = 500, points=None, count: int = 1
         raise InputError("count", count, "an integer >= 1 (traversals per call)")
     response = response_function(system, steps, points, outputs=outputs, after_exit_steps=after_exit_steps,
                                  beta=beta, gamma=gamma, solve=solve, method=method, name=f"{name}_response",
-                                 layout=layout, traversal=traversal)
+                                 layout=layout, traversal=traversal, tabulate=tabulate)
     mapped = response.map(count)
     p = ca.MX.sym("p", system.p.shape[0], count)
     return ca.Function(name, [p], mapped.call([p]), ["p"], list(response.name_out()))
@@ -455,11 +501,15 @@ def _c_double(value: float) -> str:
     return repr(float(value))
 
 
-def _parameter_bounds(name: str) -> tuple[float, bool, float, bool, str]:
+def _parameter_bounds(name: str, constant_speed: bool = False) -> tuple[float, bool, float, bool, str]:
     """(low, low open, high, high open, allowed in words) of a parameter, as symbeam validates it."""
     base = name.rsplit("_", 1)[0] if name.rsplit("_", 1)[-1].isdigit() else name
     if base == "damping_ratio":
         return 0.0, False, 1.0, True, "a number with 0 <= damping_ratio < 1 (-)"
+    if base == "acceleration" and constant_speed:
+        return 0.0, False, 0.0, False, ("0 (m/s^2): this code tabulates the mode shapes at the wheel, which needs "
+                                        "constant speed; generate it with `symbeam codegen --no-tabulate` for an "
+                                        "accelerating or braking vehicle")
     if base == "acceleration":
         return -math.inf, False, math.inf, False, "a finite number (m/s^2) with which the vehicle leaves the beam"
     if base in _UNITS:
@@ -488,9 +538,9 @@ def _columns(system: System, outputs: tuple[str, ...], labels: Sequence[str]) ->
 
 
 def _case_header(system: System, response: ca.Function, columns, *, case_name: str, steps: int,
-                 after_exit_steps: int) -> str:
+                 after_exit_steps: int, constant_speed: bool = False) -> str:
     names = system.parameter_names
-    bounds = [_parameter_bounds(n) for n in names]
+    bounds = [_parameter_bounds(n, constant_speed) for n in names]
     fn = response.name()
     samples = steps + after_exit_steps + 1
 
@@ -530,7 +580,7 @@ def _case_header(system: System, response: ca.Function, columns, *, case_name: s
 
 
 def _readme(*, case_name: str, system: System, steps: int, after_exit_steps: int, commands: list[str],
-            functions: Sequence[ca.Function], columns) -> str:
+            functions: Sequence[ca.Function], columns, tabulated: bool = False) -> str:
     b = _BASENAME
     fn_lines = "\n".join(f"  - `{f.name()}`: " + ", ".join(f"{f.name_in(i)} ({f.size1_in(i)} x {f.size2_in(i)})"
                                                           for i in range(f.n_in())) + " -> " +
@@ -579,7 +629,7 @@ Exit status: 0 success, 2 bad input (unknown name, bad number, out of range), 3 
 The output points and the number of samples are fixed at generation; when a parameter changes the
 traversal time T (speed, acceleration, length), the time step becomes T / {steps}, and the
 {after_exit_steps} free-vibration steps after the exit keep that length.
-
+{_tabulation_note(tabulated, steps)}
 ## Parameters
 
 | name | case value (SI) |
@@ -595,18 +645,31 @@ the table above) and `res[i]` the i-th output, dense, column-major (one column p
 """
 
 
+def _tabulation_note(tabulated: bool, steps: int) -> str:
+    if not tabulated:
+        return ("\nThe mode shapes at the wheel are evaluated at every step, so any acceleration is allowed "
+                "(`symbeam codegen` tabulates them, much faster, when the case runs at constant speed).\n")
+    return (f"\nConstant speed only: at constant speed the wheel is at x = k L / {steps} at step k whatever the "
+            "parameters, so the mode shapes and their slopes and curvatures there are tabulated in the code "
+            "(symbeam.integrate.tabulated) instead of evaluated at every step. `acceleration` must be 0: the "
+            "program refuses anything else, and the library's functions return NaN for it (the Jacobian's "
+            "`acceleration` column is NaN). Generate with `symbeam codegen --no-tabulate` for an accelerating or "
+            "braking vehicle.\n")
+
+
 def write_standalone(system: System, directory: str | os.PathLike, *, steps: int = 500, points=None,
                      labels: Sequence[str] | None = None, after_exit_steps: int | None = None, beta: float = 0.25,
                      gamma: float = 0.5, solve: str = "structured", method: str = "newmark", jacobian: bool = False,
                      sweep: int = 0, build: bool = True, flags: Sequence[str] = DEFAULT_FLAGS,
                      compiler: str | None = None, case_name: str = "case", layout: str = "step",
-                     traversal: ca.Function | None = None) -> dict[str, Path]:
+                     traversal: ca.Function | None = None, tabulate="auto") -> dict[str, Path]:
     """Write the C sources, header, build files and README into ``directory``, and build them.
 
     Parameters
     ----------
-    system, steps, points, after_exit_steps, beta, gamma, solve, method, layout, traversal
-        As in :func:`response_function`; the program's outputs are :data:`CSV_OUTPUTS`.
+    system, steps, points, after_exit_steps, beta, gamma, solve, method, layout, traversal, tabulate
+        As in :func:`response_function`; the program's outputs are :data:`CSV_OUTPUTS`. A
+        tabulated program accepts ``acceleration = 0`` only.
     labels
         Point labels for the column names (default: as :func:`symbeam.cases.point_label`).
     jacobian
@@ -635,8 +698,9 @@ def write_standalone(system: System, directory: str | os.PathLike, *, steps: int
     if isinstance(sweep, bool) or not isinstance(sweep, int) or sweep < 0:
         raise InputError("sweep", sweep, "an integer >= 0 (traversals per sweep call; 0: no sweep)")
     n_after = _steps_after(system, steps, after_exit_steps)
+    tabulated = resolve_tabulate(system, tabulate, traversal)
     options = dict(after_exit_steps=n_after, beta=beta, gamma=gamma, solve=solve, method=method, layout=layout,
-                   traversal=traversal)
+                   traversal=traversal, tabulate=tabulated)
     response = response_function(system, steps, points, outputs=CSV_OUTPUTS, **options)
     functions = [response]
     if jacobian:
@@ -652,7 +716,7 @@ def write_standalone(system: System, directory: str | os.PathLike, *, steps: int
              "makefile": out / "Makefile", "readme": out / "README.md", "params": out / "params.txt"}
     shutil.copyfile(Path(__file__).with_name("codegen_main.c"), paths["main"])
     paths["case_header"].write_text(_case_header(system, response, columns, case_name=case_name, steps=steps,
-                                                 after_exit_steps=n_after))
+                                                 after_exit_steps=n_after, constant_speed=tabulated))
     values = "".join(f"{n} = {float(v)!r}\n" for n, v in zip(system.parameter_names, system.defaults))
     paths["params"].write_text("# parameters of the case (SI units); edit and pass with --params\n" + values)
     commands = build_commands(flags)
@@ -664,7 +728,8 @@ def write_standalone(system: System, directory: str | os.PathLike, *, steps: int
         f"{b}: {b}_main.c {b}_case.h {b}.o\n\t$(CC) $(CFLAGS) {b}_main.c {b}.o -o {b} -lm\n\n"
         f"clean:\n\trm -f {b}.o lib{b}.so {b}\n\n.PHONY: all clean\n")
     paths["readme"].write_text(_readme(case_name=case_name, system=system, steps=steps, after_exit_steps=n_after,
-                                       commands=commands, functions=functions, columns=columns))
+                                       commands=commands, functions=functions, columns=columns,
+                                       tabulated=tabulated))
     if build:
         compiler = compiler or find_compiler()
         if compiler is None:
@@ -680,11 +745,13 @@ def write_standalone(system: System, directory: str | os.PathLike, *, steps: int
 
 
 def codegen_case(case, directory: str | os.PathLike, *, steps: int | None = None, jacobian: bool = False,
-                 sweep: int = 0, build: bool = True, flags: Sequence[str] = DEFAULT_FLAGS) -> dict[str, Path]:
+                 sweep: int = 0, build: bool = True, flags: Sequence[str] = DEFAULT_FLAGS,
+                 tabulate="auto") -> dict[str, Path]:
     """:func:`write_standalone` for a case (a :class:`symbeam.cases.Case` or the path of a TOML file).
 
     The case's solver settings, output points and labels are used; ``steps`` overrides
     ``[solver] steps``. A case whose method is IDAS or CVODES raises InputError.
+    ``tabulate`` as in :func:`resolve_tabulate`.
     """
     from .cases import Case, load_case
     if not isinstance(case, Case):
@@ -698,4 +765,5 @@ def codegen_case(case, directory: str | os.PathLike, *, steps: int | None = None
     _check_flags(flags)
     return write_standalone(case.build_system(), directory, steps=steps or s.steps, points=case.points,
                             labels=case.point_labels, beta=s.beta, gamma=s.gamma, method=s.method,
-                            jacobian=jacobian, sweep=sweep, build=build, flags=flags, case_name=case.name)
+                            jacobian=jacobian, sweep=sweep, build=build, flags=flags, case_name=case.name,
+                            tabulate=tabulate)

@@ -19,6 +19,7 @@ import subprocess
 import casadi as ca
 import numpy as np
 import pytest
+from unit_helpers import assert_close as check_close
 
 from symbeam import Beam, Motion, MovingForce, MovingMass, build_system, codegen, simulate
 from symbeam.basis.fe import FiniteElementBasis
@@ -34,13 +35,7 @@ CANTILEVER = dict(length=7.62, youngs_modulus=2.07e11, second_moment=4.58e-5, ma
 
 
 def assert_close(actual, expected, name: str, rtol: float = RTOL) -> None:
-    """|actual - expected| <= rtol * max|expected| (an output's scale), element by element."""
-    actual, expected = np.asarray(actual, dtype=float), np.asarray(expected, dtype=float)
-    assert actual.shape == expected.shape, (name, actual.shape, expected.shape)
-    scale = np.max(np.abs(expected))
-    assert scale > 0, f"{name}: an all-zero reference proves nothing"
-    error = np.max(np.abs(actual - expected))
-    assert error <= rtol * scale, f"{name}: max error {error:.3e} > {rtol:g} * {scale:.3e}"
+    check_close(actual, expected, name, rtol)
 
 
 def make_system(supports: str, vehicle, basis: str = "modal"):
@@ -51,7 +46,7 @@ def make_system(supports: str, vehicle, basis: str = "modal"):
 
 VEHICLES = {"force": MovingForce(25790.0), "local": MovingMass(2629.0, "local"), "full": MovingMass(2629.0, "full")}
 CASES = [(s, v, "modal") for s in ("fixed-free", "pinned-pinned") for v in VEHICLES] + \
-        [("fixed-free", "full", "fe"), ("pinned-pinned", "full", "fe")]
+        [("fixed-free", "full", "modal-evaluated"), ("fixed-free", "full", "fe"), ("pinned-pinned", "full", "fe")]
 
 
 def read_csv(path) -> tuple[list[str], np.ndarray]:
@@ -64,15 +59,19 @@ def read_csv(path) -> tuple[list[str], np.ndarray]:
 @needs_compiler
 @pytest.mark.parametrize("supports, vehicle, basis", CASES, ids=[f"{s}-{v}-{b}" for s, v, b in CASES])
 def test_library_and_program_equal_the_virtual_machine(tmp_path, supports, vehicle, basis):
-    system = make_system(supports, VEHICLES[vehicle], basis)
+    # "modal": the shapes at the wheel tabulated (the default at constant speed); "modal-evaluated":
+    # tabulate=False, the shapes evaluated at every step; "fe": elements (never tabulated)
+    tabulate = False if basis == "modal-evaluated" else "auto"
+    system = make_system(supports, VEHICLES[vehicle], "modal" if basis == "modal-evaluated" else basis)
+    assert codegen.resolve_tabulate(system, tabulate) == (basis == "modal")
     length = system.beam.length
     points = (0.5 * length, 0.9 * length)
-    paths = codegen.write_standalone(system, tmp_path, steps=STEPS, points=points, flags=FLAGS)
+    paths = codegen.write_standalone(system, tmp_path, steps=STEPS, points=points, flags=FLAGS, tabulate=tabulate)
     # a speed and mass other than the case's: the parameters must reach the generated code
     overrides = {"speed": 31.0, **({"force": 20000.0} if vehicle == "force" else {"mass": 2000.0})}
     p = system.parameters(**overrides)
 
-    vm = codegen.response_function(system, STEPS, points)
+    vm = codegen.response_function(system, STEPS, points, tabulate=tabulate)
     library = ca.external(vm.name(), str(paths["library"].resolve()))
     for name, a, b in zip(vm.name_out(), library(p), vm(p)):
         assert_close(a, b, f"library {name}")
@@ -131,7 +130,7 @@ def test_program_reads_a_parameter_file_as_json_or_lines(program, tmp_path):
     (["speed=fast"], "speed: got 'fast'"),
     (["speed=-3"], "speed: got -3"),
     (["damping_ratio=1"], "0 <= damping_ratio < 1"),
-    (["acceleration=-1000"], "so that the vehicle leaves the beam"),
+    (["acceleration=-0.5"], "allowed: 0 (m/s^2): this code tabulates the mode shapes"),
     (["--repeat", "0"], "--repeat: got '0'"),
     (["--params", "/nonexistent/p.txt"], "cannot open"),
 ])
@@ -140,6 +139,21 @@ def test_program_rejects_bad_input_with_status_2(program, args, message):
     result = run(paths, *args)
     assert result.returncode == 2
     assert message in result.stderr and result.stdout == ""
+
+
+@needs_compiler
+def test_an_untabulated_program_takes_an_acceleration(tmp_path):
+    system = make_system("fixed-free", VEHICLES["full"])
+    paths = codegen.write_standalone(system, tmp_path, steps=STEPS, points=(7.62,), flags=FLAGS, tabulate=False)
+    assert "any acceleration is allowed" in paths["readme"].read_text()
+    bad = run(paths, "acceleration=-1000")
+    assert bad.returncode == 2 and "so that the vehicle leaves the beam" in bad.stderr
+    braking = run(paths, "acceleration=-20")
+    assert braking.returncode == 0, braking.stderr
+    (tmp_path / "b.csv").write_text(braking.stdout)
+    _, table = read_csv(tmp_path / "b.csv")
+    expected = simulate(system, steps=STEPS, params=system.parameters(acceleration=-20.0)).deflection(7.62)
+    assert_close(table[:, 2], expected, "deflection while braking")
 
 
 def test_program_help_and_repeat(program, tmp_path):
@@ -162,8 +176,16 @@ def test_compiled_jacobian_equals_vm_and_finite_differences(tmp_path):
     vm = codegen.jacobian_function(system, steps, system_points)
     compiled = codegen.compiled_jacobian(system, steps, system_points, cache_dir=tmp_path, flags=FLAGS)
     p = system.defaults
-    for name, a, b in zip(vm.name_out(), compiled(p), vm(p)):
-        assert_close(a, b, f"compiled {name}")
+    frozen = system.parameter_names.index("acceleration")
+    known = [k for k in range(p.size) if k != frozen]
+    deflection, jac_c = (np.asarray(v) for v in compiled(p))
+    assert_close(deflection, vm(p)[0], "compiled deflection")
+    assert_close(jac_c[:, known], np.asarray(vm(p)[1])[:, known], "compiled jacobian")
+    # tabulated (constant speed): no derivative with respect to the acceleration, and it says so
+    assert np.all(np.isnan(jac_c[:, frozen]))
+    evaluated = np.asarray(codegen.jacobian_function(system, steps, system_points, tabulate=False)(p)[1])
+    assert_close(jac_c[:, known], evaluated[:, known], "tabulated against evaluated jacobian")
+    assert np.all(np.isfinite(evaluated[:, frozen])) and np.max(np.abs(evaluated[:, frozen])) > 0
     # the derivative with respect to speed and mass, by central differences: relative step 1e-6
     # gives a truncation error ~1e-12 and a rounding error ~1e-10 of the scale; 1e-6 is a safe bound
     jac = np.asarray(vm(p)[1])
@@ -335,6 +357,9 @@ def test_cli_codegen_program_matches_symbeam_run(tmp_path):
     assert header == reference_header
     for j, name in enumerate(header):
         assert_close(table[:, j], reference[:, j], name)
+    assert "Constant speed only" in (out / "README.md").read_text()
+    assert main(["codegen", str(case), "--out", str(tmp_path / "plain"), "--no-tabulate", "--no-build"]) == 0
+    assert "any acceleration is allowed" in (tmp_path / "plain" / "README.md").read_text()
 
 
 def test_cli_codegen_refuses_sundials(tmp_path, capsys):
