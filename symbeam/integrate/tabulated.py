@@ -328,24 +328,32 @@ def tabulated_axle_outputs(system: System, steps: int, after_exit_steps: int = 0
                            [ca.substitute(ca.vertcat(*[tm.position for tm in system.terms]), system.t, t_s)])
     p_s, column = ca.SX.sym("p", n_p), ca.SX.sym("column", table.shape[0])
 
-    def rows(s: System, with_table: bool) -> ca.Function:
-        values = [ca.vertcat(*[getattr(tm, name) for tm in s.terms]) for name in ("acceleration", "contact_force")]
-        args = [s.q, s.qd, s.qdd, s.p]
+    def hoisted(s: System, with_table: bool) -> tuple[ca.Function, ca.Function]:
+        """(constants: p -> g, per sample: (q, qd, qdd[, column], g) -> (acceleration, force))."""
+        values = ca.vertcat(*[ca.vertcat(*[getattr(tm, name) for tm in s.terms])
+                              for name in ("acceleration", "contact_force")])
         if with_table:
-            values = [ca.substitute(v, s.p, ca.vertcat(p_s, column)) for v in values]
-            args = [s.q, s.qd, s.qdd, p_s, column]
-        return ca.Function("axle_rows", args, [ca.cse(ca.densify(v)) for v in values])
+            values = ca.substitute(values, s.p, ca.vertcat(p_s, column))
+        else:
+            values = ca.substitute(values, s.p, p_s)
+        values, symbols, parts = ca.extract_parametric(values, p_s, {"extract_trivial": True})
+        g = ca.vertcat(*symbols) if symbols else ca.SX(0, 1)
+        constants = ca.Function("axle_constants", [p_s], [ca.densify(ca.vertcat(*parts)) if parts else ca.SX(0, 1)])
+        args = [s.q, s.qd, s.qdd] + ([column] if with_table else []) + [g]
+        return constants, ca.Function("axle_sample", args, [ca.cse(ca.densify(values))])
 
     time = ca.MX.sym("time", 1, samples)
     q, qd, qdd = (ca.MX.sym(name, n, samples) for name in ("q", "qd", "qdd"))
     p = ca.MX.sym("p", n_p)
-    m = steps + 1
-    # row-wise (one element-wise operation per instruction over all samples), as newmark's split layout
-    acc, force = _rows(rows(on, True), [q[:, :m], qd[:, :m], qdd[:, :m], p, ca.MX(ca.DM(table))], [m, m])
+    m, k = steps + 1, system.n_axles
+    # per sample, what depends on the parameters alone computed once per traversal
+    constants, sample = hoisted(on, True)
+    both = sample.map(m)(q[:, :m], qd[:, :m], qdd[:, :m], ca.DM(table), constants(p))
     if after_exit_steps:
-        acc_off, force_off = _rows(rows(off, False), [q[:, m:], qd[:, m:], qdd[:, m:], p],
-                                   [after_exit_steps, after_exit_steps])
-        acc, force = ca.horzcat(acc, acc_off), ca.horzcat(force, force_off)
+        constants, sample = hoisted(off, False)
+        after = sample.map(after_exit_steps)(q[:, m:], qd[:, m:], qdd[:, m:], constants(p))
+        both = ca.horzcat(both, after)
+    acc, force = both[:k, :], both[k:, :]
     (where,) = _rows(position, [time, p], [samples])
     f = ca.Function("axle_outputs_tabulated", [time, q, qd, qdd, p], [where, acc, force],
                     ["time", "q", "qd", "qdd", "p"], ["position", "acceleration", "contact_force"])
