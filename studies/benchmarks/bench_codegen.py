@@ -1,5 +1,9 @@
 """Speed of the code-generated traversal, side by side in one run (a script, not a test).
 
+The generated code tabulates the mode shapes at the wheel (symbeam.integrate.tabulated,
+codegen's default at constant speed); one row times the same traversal with the shapes
+evaluated at every step (``tabulate=False``) for comparison.
+
 The paper's full fixed-free cantilever (Bowe & Mullarkey 2008, Fig. 6b): L = 7.62 m,
 E = 2.07e11 Pa, I = 4.58e-5 m^4, m = 46 kg/m, a 2629 kg wheel with full (local +
 convective) inertia at 50.8 m/s, 6 modes, 500 Newmark steps; output: the free-end
@@ -214,14 +218,21 @@ def main() -> None:
     print(f"layout 'split' vs 'step' in the VM: max relative difference {rel_error(vm_split(p)[1], vm(p)[1]):.1e}")
     rows.append(("CasADi VM (layout split), time + deflection", *per_call(lambda: vm_split(p), budget)))
     rows.append(("CasADi VM (layout split), all CSV outputs", *per_call(lambda: vm_csv_split(p), budget)))
+    # the same traversal with the mode shapes evaluated at every step (what codegen did before tabulation,
+    # and still does for accelerating vehicles, finite elements, offsets and irregular tracks)
+    evaluated = codegen.response_function(system, steps, TIP, outputs=("time", "deflection"), tabulate=False)
+    print(f"tabulated vs evaluated shapes (VM): max relative difference "
+          f"{rel_error(vm(p)[1], evaluated(p)[1]):.1e} (tip deflection)")
     lib, gen_s, wall_s, cpu_s, size = compile_timed(vm, flags)
     lib_csv = codegen.compile_function(vm_csv, flags=flags)
+    lib_evaluated = codegen.compile_function(evaluated, flags=flags)
     print(f"compiled vs VM: max relative difference {rel_error(np.asarray(lib(p)[1]), reference):.1e} "
           f"(time + deflection), "
           f"{max(rel_error(a, b) for a, b in zip(lib_csv(p), vm_csv(p))):.1e} (CSV outputs)")
     rows.append(("compiled, f(p) from Python", *per_call(lambda: lib(p), budget)))
     trigger = buffered(lib, p)
     rows.append(("compiled, f.buffer() from Python", *per_call(trigger, budget)))
+    rows.append(("compiled, shapes evaluated, f.buffer()", *per_call(buffered(lib_evaluated, p), budget)))
     rows.append(("compiled, all CSV outputs, f(p)", *per_call(lambda: lib_csv(p), budget)))
     trigger_csv = buffered(lib_csv, p)
     rows.append(("compiled, all CSV outputs, f.buffer()", *per_call(trigger_csv, budget)))
