@@ -286,6 +286,8 @@ def tabulated_newmark_function(system: System, steps: int = 500, *, after_exit_s
     if layout == "step" and on_step.n_instructions() <= SPLIT_LIMIT:
         constants, unit = _hoisted(on_step)
         g = constants(h, p)
+        # CasADi's default nesting (levels of ten calls): one flat level of 500 calls ran no faster
+        # and took 2 s instead of 0.4 s to compile (6 modes, gcc -O3)
         states = unit.mapaccum("newmark_tabulated_steps", steps)(z0, columns, g)
     else:
         states = _roll_steps(on_step, z0, columns, h, p, layout, reciprocals=True)
@@ -307,16 +309,22 @@ def tabulated_newmark_function(system: System, steps: int = 500, *, after_exit_s
     return f
 
 
-def tabulated_axle_outputs(system: System, steps: int, after_exit_steps: int = 0) -> ca.Function:
+def tabulated_axle_outputs(system: System, steps: int, after_exit_steps: int = 0, *,
+                           evaluation: str = "map") -> ca.Function:
     """(time, q, qd, qdd, p) -> (position, acceleration, contact_force), axles x samples, tabulated.
 
     The counterpart of ``system.axle_outputs`` for the samples of
     :func:`tabulated_newmark_function`: samples 0 .. steps with the axles on the beam (shapes
     from the table), the ``after_exit_steps`` after with them off; positions from the
     system's motion (m), accelerations (m/s^2) and contact forces (N) from the tabulated
-    systems' own expressions.
+    systems' own expressions. What depends on the parameters alone is computed once.
+    ``evaluation``: ``"map"``, a per-sample function mapped over the samples (the faster
+    compiled: 11 us for 501 samples against 32 us, 6 modes), or ``"rows"``, one element-wise
+    operation per instruction on whole rows of samples (the faster in the virtual machine).
     """
-    key = ("tabulated_axle_outputs", steps, after_exit_steps)
+    if evaluation not in ("map", "rows"):
+        raise InputError("evaluation", evaluation, "\"map\" or \"rows\"")
+    key = ("tabulated_axle_outputs", steps, after_exit_steps, evaluation)
     if key in system._functions:
         return system._functions[key]
     on, off = tabulated_systems(system)
@@ -347,11 +355,17 @@ def tabulated_axle_outputs(system: System, steps: int, after_exit_steps: int = 0
     p = ca.MX.sym("p", n_p)
     m, k = steps + 1, system.n_axles
     # per sample, what depends on the parameters alone computed once per traversal
+
+    def evaluate(sample: ca.Function, args: list, width: int) -> ca.MX:
+        if evaluation == "rows":
+            return _rows(sample, args, [width])[0]
+        return sample.map(width)(*args)
+
     constants, sample = hoisted(on, True)
-    both = sample.map(m)(q[:, :m], qd[:, :m], qdd[:, :m], ca.DM(table), constants(p))
+    both = evaluate(sample, [q[:, :m], qd[:, :m], qdd[:, :m], ca.MX(ca.DM(table)), constants(p)], m)
     if after_exit_steps:
         constants, sample = hoisted(off, False)
-        after = sample.map(after_exit_steps)(q[:, m:], qd[:, m:], qdd[:, m:], constants(p))
+        after = evaluate(sample, [q[:, m:], qd[:, m:], qdd[:, m:], constants(p)], after_exit_steps)
         both = ca.horzcat(both, after)
     acc, force = both[:k, :], both[k:, :]
     (where,) = _rows(position, [time, p], [samples])
