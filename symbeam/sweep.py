@@ -69,7 +69,7 @@ def _check_points(system: System, points) -> tuple[float, ...]:
 
 def sweep_function(system: System, points=None, *, steps: int = 500, after_exit_steps: int = 0,
                    beta: float = 0.25, gamma: float = 0.5, solve: str | None = None,
-                   contact_force: bool = True) -> ca.Function:
+                   contact_force: bool = True, tabulate: bool = False) -> ca.Function:
     """p -> (deflection_min, deflection_max, acceleration_peak, contact_force_min) for one traversal.
 
     ``deflection_min`` and ``deflection_max`` (m) and ``acceleration_peak`` (max |a|,
@@ -77,17 +77,25 @@ def sweep_function(system: System, points=None, *, steps: int = 500, after_exit_
     force of the axles with inertia while on the beam (+inf if there are none, or if
     ``contact_force`` is False: it costs about as much as the traversal itself). Built
     once per (points, steps, ...) and cached on the system; ``solve`` defaults to the
-    cheaper of the structured and dense Newmark solves.
+    cheaper of the structured and dense Newmark solves. ``tabulate``: the mode shapes at the
+    wheel from a table (:mod:`symbeam.integrate.tabulated`; constant speed only, NaN for a
+    non-zero acceleration in p), the same peaks to rounding, faster.
     """
     points = _check_points(system, points)
     steps = check_integer("steps", steps, 1)
     after_exit_steps = check_integer("after_exit_steps", after_exit_steps, 0)
     solve = default_solve(system) if solve is None else solve
-    key = ("sweep", points, steps, after_exit_steps, float(beta), float(gamma), solve, bool(contact_force))
+    key = ("sweep", points, steps, after_exit_steps, float(beta), float(gamma), solve, bool(contact_force),
+           bool(tabulate))
     if key in system._functions:
         return system._functions[key]
-    traversal = newmark_function(system, steps, after_exit_steps=after_exit_steps, beta=beta, gamma=gamma,
-                                 solve=solve)
+    if tabulate:
+        from .integrate.tabulated import tabulated_newmark_function
+        traversal = tabulated_newmark_function(system, steps, after_exit_steps=after_exit_steps, beta=beta,
+                                               gamma=gamma, solve=solve)
+    else:
+        traversal = newmark_function(system, steps, after_exit_steps=after_exit_steps, beta=beta, gamma=gamma,
+                                     solve=solve)
     samples = steps + after_exit_steps + 1
     q_sym = ca.SX.sym("q", system.n_dof)
     rows = [ca.jacobian(system.field(x, q_sym, system.p)[0], q_sym) for x in points]
@@ -100,7 +108,12 @@ def sweep_function(system: System, points=None, *, steps: int = 500, after_exit_
     v_max = ca.vertcat(*[ca.mmax(v[j, :]) for j in range(len(points))])
     a_peak = ca.vertcat(*[ca.mmax(ca.fabs(a[j, :])) for j in range(len(points))])
     inertial = [k for k, axle in enumerate(system.axles) if getattr(axle, "has_inertia", False)]
-    if inertial and contact_force:
+    if inertial and contact_force and tabulate:
+        from .integrate.tabulated import tabulated_axle_outputs
+        force = tabulated_axle_outputs(system, steps, after_exit_steps, evaluation="rows")(time_, q, qd, qdd, p)[2]
+        # the axles are on the beam for samples 0 .. steps, off it after (rigid ground: not counted)
+        f_min = ca.mmin(ca.vertcat(*[force[k, :steps + 1] for k in inertial]))
+    elif inertial and contact_force:
         f_min = ca.mmin(_contact_rows(system, inertial, [time_, q, qd, qdd, p], samples))
     else:
         f_min = ca.MX(ca.inf)
@@ -383,8 +396,11 @@ def sweep(system: System, speeds, points=None, *, steps: int = 500, after_exit_s
         fastest = p0.copy()
         fastest[speed_row] = speeds.max()
         after_exit_steps = _after_exit_steps(system, steps, fastest)
+    from .integrate.tabulated import tabulation_problem
+    # at constant speed the mode shapes at the wheel are the same numbers at every speed: tabulate them
+    tabulate = tabulation_problem(system) is None and p0[system.parameter_names.index("acceleration")] == 0
     f = sweep_function(system, points, steps=steps, after_exit_steps=after_exit_steps, beta=beta, gamma=gamma,
-                       solve=solve, contact_force=contact_force)
+                       solve=solve, contact_force=contact_force, tabulate=tabulate)
     width = min(chunk, speeds.size)
     mapped = f.map(width)
     columns = np.repeat(p0[:, None], speeds.size, axis=1)

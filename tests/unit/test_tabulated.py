@@ -25,7 +25,7 @@ from symbeam import Beam, Motion, MovingForce, MovingMass, build_system
 from symbeam.basis.fe import FiniteElementBasis
 from symbeam.basis.modal import mode_values
 from symbeam.errors import InputError
-from symbeam.integrate.newmark import newmark_function
+from symbeam.integrate.newmark import default_solve, newmark_function
 from symbeam.integrate.tabulated import (
     shape_table,
     tabulated_axle_outputs,
@@ -175,3 +175,20 @@ def test_what_cannot_be_tabulated_is_named():
     with pytest.raises(InputError, match="offset") as info:
         tabulated_newmark_function(two, 10)
     assert info.value.field == "tabulate"
+
+
+@pytest.mark.parametrize("vehicle", ["full", "sprung-linear"])
+def test_tabulated_sweep_peaks_equal_the_evaluated_ones(vehicle):
+    """symbeam.sweep tabulates at constant speed; the peaks, and the least contact force while on
+    the beam (the free-vibration samples after the exit do not count), are those of the evaluated sweep."""
+    from symbeam.sweep import sweep, sweep_function
+    system = make_system("pinned-pinned", vehicle, after_exit=0.05)
+    options = dict(steps=150, after_exit_steps=60)
+    evaluated, tabulated = (sweep_function(system, (3.81, 6.0), tabulate=t, **options) for t in (False, True))
+    for speed in (12.0, 50.8, 140.0):
+        p = system.parameters(speed=speed)
+        for name, a, b in zip(evaluated.name_out(), tabulated(p), evaluated(p)):
+            assert_close(a, b, f"{vehicle} at {speed} m/s: {name}")
+    sweep(system, [12.0, 140.0], (3.81, 6.0), **options)  # sweep() picks the tabulated Function at constant speed
+    solve = default_solve(system)
+    assert ("sweep", (3.81, 6.0), 150, 60, 0.25, 0.5, solve, True, True) in system._functions
