@@ -64,6 +64,10 @@ SUPPORT_KINDS = ("pinned", "fixed", "guided")
 _FIXES = {"pinned": (0,), "fixed": (0, 1), "guided": (1,)}
 #: Relative tolerance (times L) within which a position counts as on a node.
 NODE_TOLERANCE = 1e-9
+#: Nodes the layout places (supports, springs, segment ends) closer than this times the mean element
+#: length L / elements, yet not on one another, are refused: the element between them would be so
+#: much shorter than the rest that K (entries ~ 1 / l^3) and M lose positive definiteness to rounding.
+MIN_INTERVAL = 1e-3
 MAX_ELEMENTS = 20000
 _GAUSS_POINTS = 4  # exact for polynomials of degree <= 7 (U U^T has degree 6)
 
@@ -378,14 +382,27 @@ class FiniteElementBasis(Basis):
 
     def _build_mesh(self, n_elements: int) -> None:
         length = self.beam.length
-        points = [0.0, 1.0]
-        points += [s.position / length for s in self.supports] + [s.position / length for s in self.springs]
-        points += [v / length for seg in self.segments for v in (seg.start, seg.end)]
-        points = np.clip(np.array(sorted(points)), 0.0, 1.0)
-        breaks = [points[0]]
-        for p in points[1:]:
-            if p - breaks[-1] > NODE_TOLERANCE:
-                breaks.append(p)
+        named = [(0.0, 0.0, "beam end"), (length, 1.0, "beam end")]
+        named += [(s.position, s.position / length, f"beam.supports[{k}]") for k, s in enumerate(self.supports)]
+        named += [(s.position, s.position / length, f"beam.springs[{k}]") for k, s in enumerate(self.springs)]
+        named += [(v, v / length, f"beam.segments[{k}].{end}") for k, seg in enumerate(self.segments)
+                  for v, end in ((seg.start, "start"), (seg.end, "end"))]
+        named = sorted((min(max(xi, 0.0), 1.0), x, name) for x, xi, name in named)
+        breaks, sources = [named[0][0]], [(named[0][1], named[0][2])]
+        shortest = MIN_INTERVAL / n_elements
+        for xi, x, name in named[1:]:
+            gap = xi - breaks[-1]
+            if gap <= NODE_TOLERANCE:
+                continue
+            if gap < shortest:
+                raise InputError(name, x, f"a position on a node of the layout (within {NODE_TOLERANCE:g} L) "
+                                 f"or at least {shortest * length:.3g} m from it",
+                                 hint=f"it is {gap * length:.3g} m from the {sources[-1][1]} at "
+                                      f"{sources[-1][0]:.6g} m: an element that short, next to elements of "
+                                      f"about {length / n_elements:.3g} m, makes the stiffness and mass matrices "
+                                      "singular to rounding")
+            breaks.append(xi)
+            sources.append((x, name))
         breaks[-1] = 1.0
         breaks = np.array(breaks)
         intervals = np.diff(breaks)

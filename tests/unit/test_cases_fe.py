@@ -301,6 +301,11 @@ ERRORS = [
      "beam.segments[0].mass_per_length", ("mass_per_length * length finite",)),
     ({"beam__segments": [{"start": 0.0, "end": 5.0, "inertia": 1.0}]}, "beam.segments[0].inertia",
      ("one of the keys of a [[beam.segments]] table",)),
+    # a node of the layout a hair away from another: that element would make K and M singular to rounding
+    ({"beam__segments": [{"start": 1e-5, "end": 10.0, "second_moment": 1.0}]}, "beam.segments[0].start",
+     ("got 1e-05", "at least 0.004 m from it", "1e-05 m from the beam end at 0 m", "singular to rounding")),
+    ({"beam__springs": [SPRING], "beam__segments": [{"start": 5.0, "end": 10.0002, "second_moment": 1.0}]},
+     "beam.segments[0].end", ("0.0002 m from the beam.springs[0] at 10 m",)),
     # rayleigh
     ({"beam__rayleigh": {"alpha": -0.1}}, "beam.rayleigh.alpha", (">= 0 (1/s)",)),
     ({"beam__rayleigh": {"beta": math.inf}}, "beam.rayleigh.beta", ("(s)",)),
@@ -552,9 +557,13 @@ def valid_layouts(draw) -> dict:
     if draw(st.booleans()):
         ends = sorted(draw(st.lists(st.floats(0.0, 40.0), min_size=2, max_size=4, unique=True)))
         segments = []
+        # nodes of the layout either coincide or lie 0.01 m (a tenth of the shortest element here) apart
+        taken = [0.0, 40.0, *joints, *(sp["x"] for sp in beam.get("springs", ()))]
         for start, end in zip(ends[0::2], ends[1::2]):
-            if end - start > 0.1:
+            apart = all(abs(v - t) == 0 or abs(v - t) > 0.01 for v in (start, end) for t in taken)
+            if end - start > 0.1 and apart:
                 segments.append({"start": start, "end": end, "second_moment": draw(st.floats(0.01, 10.0))})
+                taken += [start, end]
         if segments:
             beam["segments"] = segments
     if draw(st.booleans()):
