@@ -42,6 +42,7 @@ Limits (:func:`tabulation_problem` names the one that applies):
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import casadi as ca
 import numpy as np
@@ -263,14 +264,69 @@ def tabulated_newmark_function(system: System, steps: int = 500, *, after_exit_s
         key += (structured.NEWTON_ITERATIONS,)
     if key in system._functions:
         return system._functions[key]
+    parts = _parts(system, steps, beta, gamma, solve)
+    n, n_p = system.n_dof, system.p.shape[0]
+    p = ca.MX.sym("p", n_p)
+    h = _constant_speed_time(system)(p) / steps
+    z0 = ca.vertcat(ca.MX.zeros(2 * n), parts.init(p, ca.DM(parts.table[:, 0])))
+    z0 = z0 * _guard(system, p)  # NaN throughout unless at constant speed
+    columns = ca.DM(parts.table[:, 1:])
+    hoist = layout == "step" and parts.on_step.n_instructions() <= SPLIT_LIMIT
+    if hoist:
+        constants, unit = parts.on_unit
+        # CasADi's default nesting (levels of ten calls): one flat level of 500 calls ran no faster
+        # and took 2 s instead of 0.4 s to compile (6 modes, gcc -O3)
+        states = unit.mapaccum("newmark_tabulated_steps", steps)(z0, columns, constants(h, p))
+    else:
+        states = _roll_steps(parts.on_step, z0, columns, h, p, layout, reciprocals=True)
+    total = steps + after_exit_steps
+    times = h * ca.DM(list(range(1, total + 1))).T
+    if after_exit_steps:
+        # free vibration from the right limit a(T+), every axle off the beam (see newmark_function)
+        z_exit = states[:, -1]
+        z_free = ca.vertcat(z_exit[:2 * n], parts.restart(z_exit[:n], z_exit[n:2 * n], p))
+        if hoist:
+            constants, unit = parts.off_unit
+            free = unit.mapaccum("newmark_free_steps", after_exit_steps)(z_free, times[:, steps:], constants(h, p))
+        else:
+            free = _roll_steps(parts.off_step, z_free, times[:, steps:], h, p, layout, reciprocals=True)
+        states = ca.horzcat(states, free)
+    zs = ca.horzcat(z0, states)
+    f = ca.Function("newmark_tabulated", [p], [ca.horzcat(0, times), zs[:n, :], zs[n:2 * n, :], zs[2 * n:, :]],
+                    ["p"], ["time", "q", "qd", "qdd"])
+    system._functions[key] = f
+    return f
+
+
+@dataclasses.dataclass
+class _Parts:
+    """The pieces of a tabulated traversal (SX Functions), shared by the MX traversal and the C stepper."""
+
+    table: np.ndarray  #: (3n * axles) x (steps + 1)
+    on_step: ca.Function  #: (z, column, h, p) -> z1, every axle on the beam
+    off_step: ca.Function  #: (z, t1, h, p) -> z1, every axle off the beam (t1 unused)
+    init: ca.Function  #: (p, column) -> a0
+    restart: ca.Function  #: (d, v, p) -> a(T+), every axle off the beam
+
+    @functools.cached_property
+    def on_unit(self) -> tuple[ca.Function, ca.Function]:
+        return _hoisted(self.on_step)
+
+    @functools.cached_property
+    def off_unit(self) -> tuple[ca.Function, ca.Function]:
+        return _hoisted(self.off_step)
+
+
+def _parts(system: System, steps: int, beta: float, gamma: float, solve: str) -> _Parts:
+    key = ("tabulated_parts", steps, float(beta), float(gamma), solve)
+    if key in system._functions:
+        return system._functions[key]
     on, off = tabulated_systems(system)
     n, n_p = system.n_dof, system.p.shape[0]
     table = _table(system, steps)
-    width = table.shape[0]
-    # the on-beam step, (z, column, h, p) -> z1
     full = step_function(on, beta, gamma, solve)
-    z, _, h_s, p_full = full.sx_in()
-    p_s, column = ca.SX.sym("p", n_p), ca.SX.sym("column", width)
+    z, _, h_s, _ = full.sx_in()
+    p_s, column = ca.SX.sym("p", n_p), ca.SX.sym("column", table.shape[0])
     z1 = full(z, 0, h_s, ca.vertcat(p_s, column))
     on_step = ca.Function("newmark_on_step", [z, column, h_s, p_s],
                           [ca.cse(z1) if full.n_instructions() <= SPLIT_LIMIT else z1], ["z", "column", "h", "p"],
@@ -278,35 +334,13 @@ def tabulated_newmark_function(system: System, steps: int = 500, *, after_exit_s
     zero = ca.SX.zeros(n)
     a0 = _acceleration(on, 0, zero, zero, (0, 0), ca.vertcat(p_s, column), solve)
     init = ca.Function("newmark_tabulated_init", [p_s, column], [a0], ["p", "column"], ["a0"])
-    p = ca.MX.sym("p", n_p)
-    h = _constant_speed_time(system)(p) / steps
-    a0 = init(p, ca.DM(table[:, 0]))
-    z0 = ca.vertcat(ca.MX.zeros(2 * n), a0) * _guard(system, p)  # NaN throughout unless at constant speed
-    columns = ca.DM(table[:, 1:])
-    if layout == "step" and on_step.n_instructions() <= SPLIT_LIMIT:
-        constants, unit = _hoisted(on_step)
-        g = constants(h, p)
-        # CasADi's default nesting (levels of ten calls): one flat level of 500 calls ran no faster
-        # and took 2 s instead of 0.4 s to compile (6 modes, gcc -O3)
-        states = unit.mapaccum("newmark_tabulated_steps", steps)(z0, columns, g)
-    else:
-        states = _roll_steps(on_step, z0, columns, h, p, layout, reciprocals=True)
-    total = steps + after_exit_steps
-    times = h * ca.DM(list(range(1, total + 1))).T
-    if after_exit_steps:
-        # free vibration from the right limit a(T+), every axle off the beam (see newmark_function)
-        free = step_function(off, beta, gamma, solve)
-        z_exit = states[:, -1]
-        d_s, v_s = ca.SX.sym("d", n), ca.SX.sym("v", n)
-        restart = ca.Function("newmark_restart", [d_s, v_s, p_s],
-                              [_acceleration(off, 0, d_s, v_s, (0, 0), p_s, solve)])
-        z_free = ca.vertcat(z_exit[:2 * n], restart(z_exit[:n], z_exit[n:2 * n], p))
-        states = ca.horzcat(states, _roll_steps(free, z_free, times[:, steps:], h, p, layout, reciprocals=True))
-    zs = ca.horzcat(z0, states)
-    f = ca.Function("newmark_tabulated", [p], [ca.horzcat(0, times), zs[:n, :], zs[n:2 * n, :], zs[2 * n:, :]],
-                    ["p"], ["time", "q", "qd", "qdd"])
-    system._functions[key] = f
-    return f
+    d_s, v_s = ca.SX.sym("d", n), ca.SX.sym("v", n)
+    restart = ca.Function("newmark_restart", [d_s, v_s, p_s], [_acceleration(off, 0, d_s, v_s, (0, 0), p_s, solve)],
+                          ["d", "v", "p"], ["a"])
+    parts = _Parts(table=table, on_step=on_step, off_step=step_function(off, beta, gamma, solve), init=init,
+                   restart=restart)
+    system._functions[key] = parts
+    return parts
 
 
 def tabulated_axle_outputs(system: System, steps: int, after_exit_steps: int = 0, *,
@@ -373,3 +407,86 @@ def tabulated_axle_outputs(system: System, steps: int, after_exit_steps: int = 0
                     ["time", "q", "qd", "qdd", "p"], ["position", "acceleration", "contact_force"])
     system._functions[key] = f
     return f
+
+
+#: names of the stepper Functions, in the order :func:`stepper_functions` returns them
+STEPPER_FUNCTIONS = ("symbeam_start", "symbeam_sample", "symbeam_step_sample", "symbeam_restart",
+                     "symbeam_free_step_sample")
+
+
+def stepper_functions(system: System, steps: int, points, *, beta: float = 0.25, gamma: float = 0.5,
+                      solve: str = "auto") -> dict[str, ca.Function]:
+    """The tabulated traversal as the pieces of a loop, for a C program to roll (``codegen_main.c``).
+
+    A loop over these performs the floating-point operations of
+    :func:`tabulated_newmark_function` with ``layout="step"`` (the same step units and
+    constants), without the copies CasADi's ``mapaccum`` makes between its calls:
+
+    - ``symbeam_start``: p -> (z0, h, g_on, g_off, g_out_on, g_out_off): the initial state
+      [0; 0; a0] (NaN unless acceleration = 0), the time step and every per-traversal constant;
+    - ``symbeam_sample``: (z, column, t, g_out_on) -> the outputs of one sample with the axles
+      on the beam: time, wheel positions, deflection and bending moment at ``points``, wheel
+      accelerations, contact forces (the rows of :data:`symbeam.codegen.CSV_OUTPUTS`);
+    - ``symbeam_step_sample``: (z, column, t, g_on, g_out_on) -> (z1, the outputs at z1): a
+      step (1 .. N, column k of the table) and its sample in one call;
+    - ``symbeam_restart``: (z, p) -> z with q'' = a(T+), every axle off the beam;
+    - ``symbeam_free_step_sample``: (z, t, g_off, g_out_off) -> (z1, outputs), the
+      free-vibration steps after the exit.
+
+    The table itself is :func:`shape_table` (stacked per axle), t = k h.
+    """
+    if solve == "auto":
+        solve = default_solve(system)
+    parts = _parts(system, steps, beta, gamma, solve)
+    on, off = tabulated_systems(system)
+    n, n_p = system.n_dof, system.p.shape[0]
+    p_s = ca.SX.sym("p", n_p)
+    column = ca.SX.sym("column", parts.table.shape[0])
+    z = ca.SX.sym("z", 3 * n)
+    t = ca.SX.sym("t")
+    h = ca.substitute(_constant_speed_time(system)(p_s) / steps, system.p, p_s)
+    guard = ca.if_else(p_s[system.parameter_names.index("acceleration")] == 0, 1, np.nan)
+    z0 = ca.vertcat(ca.SX.zeros(2 * n), parts.init(p_s, ca.DM(parts.table[:, 0]))) * guard
+    g_on_fn, unit_on = parts.on_unit
+    g_off_fn, unit_off = parts.off_unit
+    q, qd, qdd = z[:n], z[n:2 * n], z[2 * n:]
+    position = ca.substitute(ca.vertcat(*[tm.position for tm in system.terms]), ca.vertcat(system.t, system.p),
+                             ca.vertcat(t, p_s))
+    fields = [system.field(x, q, p_s) for x in points]
+    beam_rows = [ca.vertcat(*[v for v, _ in fields]), ca.vertcat(*[m for _, m in fields])]
+
+    def sample(s: System, extended: bool) -> tuple[ca.SX, ca.SX, ca.SX]:
+        """(values, g, parts): the sample's outputs with their parameter-only parts taken out as g."""
+        rows = [ca.vertcat(*[getattr(tm, name) for tm in s.terms]) for name in ("acceleration", "contact_force")]
+        p_value = ca.vertcat(p_s, column) if extended else p_s
+        # one substitution for both, so that the wheel's acceleration inside its contact force stays shared
+        rows = ca.substitute(rows, [ca.vertcat(s.q, s.qd, s.qdd, s.p)], [ca.vertcat(q, qd, qdd, p_value)])
+        values = ca.vertcat(t, position, *beam_rows, *rows)
+        values, symbols, pieces = ca.extract_parametric(values, p_s, {"extract_trivial": True})
+        g = ca.vertcat(*symbols) if symbols else ca.SX(0, 1)
+        return ca.cse(ca.densify(values)), g, ca.densify(ca.vertcat(*pieces)) if pieces else ca.SX(0, 1)
+
+    on_values, on_g, on_parts = sample(on, True)
+    off_values, off_g, off_parts = sample(off, False)
+    start = ca.Function("symbeam_start", [p_s], [z0, h, g_on_fn(h, p_s), g_off_fn(h, p_s), on_parts, off_parts],
+                        ["p"], ["z0", "h", "g_on", "g_off", "g_out_on", "g_out_off"])
+    restart = ca.Function("symbeam_restart", [z, p_s], [ca.vertcat(z[:2 * n], parts.restart(q, qd, p_s))],
+                          ["z", "p"], ["z_restart"])
+    g_on, g_off = ca.SX.sym("g_on", unit_on.size1_in(2)), ca.SX.sym("g_off", unit_off.size1_in(2))
+    on_sample = ca.Function("on_sample", [z, column, t, on_g], [on_values])
+    off_sample = ca.Function("off_sample", [z, t, off_g], [off_values])
+    z_on = unit_on(z, column, g_on)
+    z_off = unit_off(z, 0, g_off)
+    functions = {
+        "symbeam_start": start,
+        "symbeam_sample": ca.Function("symbeam_sample", [z, column, t, on_g], [on_values],
+                                      ["z", "column", "t", "g_out_on"], ["values"]),
+        "symbeam_step_sample": ca.Function("symbeam_step_sample", [z, column, t, g_on, on_g],
+                                           [z_on, on_sample(z_on, column, t, on_g)],
+                                           ["z", "column", "t", "g_on", "g_out_on"], ["z1", "values"]),
+        "symbeam_restart": restart,
+        "symbeam_free_step_sample": ca.Function("symbeam_free_step_sample", [z, t, g_off, off_g],
+                                                [z_off, off_sample(z_off, t, off_g)],
+                                                ["z", "t", "g_off", "g_out_off"], ["z1", "values"]),
+    }
+    return {name: functions[name] for name in STEPPER_FUNCTIONS}
