@@ -579,6 +579,24 @@ def _case_header(system: System, response: ca.Function, columns, *, case_name: s
     return "".join(lines)
 
 
+def _stepper_header(stepper: dict[str, ca.Function], table) -> str:
+    """The macros and the shape table codegen_main.c's stepped() needs (SB_STEPPED)."""
+    start, sample = stepper["symbeam_start"], stepper["symbeam_sample"]
+    sizes = {what: max(getattr(f, f"sz_{what}")() for f in stepper.values()) for what in ("arg", "res", "iw", "w")}
+    lines = ["\n/* the traversal rolled by the program: symbeam.integrate.tabulated.stepper_functions */\n",
+             "#ifndef SB_NO_STEPPED /* -DSB_NO_STEPPED: evaluate the library's response function instead */\n",
+             "#define SB_STEPPED 1\n#endif\n", f"#define SB_NZ {start.nnz_out(0)}\n",
+             f"#define SB_NCOL {table.shape[0]}\n",
+             f"#define SB_NG_ON {start.nnz_out(2)}\n", f"#define SB_NG_OFF {start.nnz_out(3)}\n",
+             f"#define SB_NGO_ON {start.nnz_out(4)}\n", f"#define SB_NGO_OFF {start.nnz_out(5)}\n",
+             f"#define SB_NV {sample.nnz_out(0)}\n"]
+    lines += [f"#define SB_STEP_SZ_{what.upper()} {size}\n" for what, size in sizes.items()]
+    # psi, psi', psi'' at x = k L / steps, column k; repr round-trips every double exactly
+    values = ",".join(repr(float(v)) for v in np.asarray(table, dtype=float).ravel(order="F"))
+    lines.append(f"static const double sb_table[{table.size}] = {{{values}}};\n")
+    return "".join(lines)
+
+
 def _readme(*, case_name: str, system: System, steps: int, after_exit_steps: int, commands: list[str],
             functions: Sequence[ca.Function], columns, tabulated: bool = False) -> str:
     b = _BASENAME
@@ -654,7 +672,10 @@ def _tabulation_note(tabulated: bool, steps: int) -> str:
             "(symbeam.integrate.tabulated) instead of evaluated at every step. `acceleration` must be 0: the "
             "program refuses anything else, and the library's functions return NaN for it (the Jacobian's "
             "`acceleration` column is NaN). Generate with `symbeam codegen --no-tabulate` for an accelerating or "
-            "braking vehicle.\n")
+            "braking vehicle.\n\nThe program rolls the generated step itself (`symbeam_start`, "
+            "`symbeam_step_sample`, ... in `traversal.h`; `stepped()` in `traversal_main.c`), which performs the "
+            "operations of `symbeam_response` without the copies between its calls; compile with "
+            "`-DSB_NO_STEPPED` to evaluate `symbeam_response` instead.\n")
 
 
 def write_standalone(system: System, directory: str | os.PathLike, *, steps: int = 500, points=None,
@@ -707,6 +728,12 @@ def write_standalone(system: System, directory: str | os.PathLike, *, steps: int
         functions.append(jacobian_function(system, steps, points, **options))
     if sweep:
         functions.append(sweep_function(system, steps, points, sweep, **options))
+    stepper = None
+    if tabulated:
+        # the program rolls the tabulated step itself (see codegen_main.c)
+        from .integrate.tabulated import _table, stepper_functions
+        stepper = stepper_functions(system, steps, points, beta=beta, gamma=gamma, solve=solve)
+        functions += list(stepper.values())
     out = Path(directory)
     out.mkdir(parents=True, exist_ok=True)
     b = _BASENAME
@@ -715,8 +742,11 @@ def write_standalone(system: System, directory: str | os.PathLike, *, steps: int
     paths = {"source": source, "header": header, "main": out / f"{b}_main.c", "case_header": out / f"{b}_case.h",
              "makefile": out / "Makefile", "readme": out / "README.md", "params": out / "params.txt"}
     shutil.copyfile(Path(__file__).with_name("codegen_main.c"), paths["main"])
-    paths["case_header"].write_text(_case_header(system, response, columns, case_name=case_name, steps=steps,
-                                                 after_exit_steps=n_after, constant_speed=tabulated))
+    header_text = _case_header(system, response, columns, case_name=case_name, steps=steps,
+                               after_exit_steps=n_after, constant_speed=tabulated)
+    if stepper is not None:
+        header_text = header_text.replace("\n#endif\n", _stepper_header(stepper, _table(system, steps)) + "\n#endif\n")
+    paths["case_header"].write_text(header_text)
     values = "".join(f"{n} = {float(v)!r}\n" for n, v in zip(system.parameter_names, system.defaults))
     paths["params"].write_text("# parameters of the case (SI units); edit and pass with --params\n" + values)
     commands = build_commands(flags)

@@ -10,6 +10,12 @@
  * ranges, output columns) comes from the generated header SB_CASE_HEADER, so this file
  * is the same for every case. No Python at run time; only the C standard library.
  *
+ * When the header defines SB_STEPPED (a traversal whose mode shapes at the wheel are
+ * tabulated, symbeam.integrate.tabulated), the program rolls the generated step itself
+ * (stepped() below): the generated symbeam_start, symbeam_step, symbeam_sample, ...
+ * functions perform the operations of the library's response function, without the
+ * copies CasADi's mapaccum makes between its calls.
+ *
  * Exit status: 0 success, 2 bad input (unknown parameter, bad number, value out of
  * range), 3 evaluation failure (non-finite response), 1 anything else (out of memory,
  * cannot write).
@@ -186,6 +192,60 @@ static int check_parameters(const double *p) {
     return 0;
 }
 
+#ifdef SB_STEPPED
+/* Call a generated function with up to six inputs and six outputs (CasADi's C API). */
+typedef int (*sb_function)(const casadi_real **, casadi_real **, casadi_int *, casadi_real *, int);
+
+static int call(sb_function f, const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w,
+                const casadi_real *a0, const casadi_real *a1, const casadi_real *a2, const casadi_real *a3,
+                casadi_real *r0, casadi_real *r1, casadi_real *r2, casadi_real *r3, casadi_real *r4,
+                casadi_real *r5) {
+    arg[0] = a0; arg[1] = a1; arg[2] = a2; arg[3] = a3;
+    res[0] = r0; res[1] = r1; res[2] = r2; res[3] = r3; res[4] = r4; res[5] = r5;
+    return f(arg, res, iw, w, 0);
+}
+
+/* One sample's values (the rows of every output, in order) into the output arrays. */
+static void scatter(double *const *outputs, const double *values, int s) {
+    int o, r, k = 0;
+    for (o = 0; o < SB_N_OUTPUTS; ++o) {
+        for (r = 0; r < sb_output_rows[o]; ++r) outputs[o][r + sb_output_rows[o] * s] = values[k++];
+    }
+}
+
+/* The traversal rolled here: start, then step and sample N times, then the free vibration. */
+static int stepped(const double *p, double *const *outputs, const casadi_real **arg, casadi_real **res,
+                   casadi_int *iw, casadi_real *w) {
+    double buffers[2][SB_NZ], h, g_on[SB_NG_ON + 1], g_off[SB_NG_OFF + 1], out_on[SB_NGO_ON + 1],
+        out_off[SB_NGO_OFF + 1], values[SB_NV], t;
+    double *z = buffers[0], *z1 = buffers[1], *swap;
+    int k;
+    if (call(symbeam_start, arg, res, iw, w, p, 0, 0, 0, z, &h, g_on, g_off, out_on, out_off)) return -1;
+    t = 0.0;
+    if (call(symbeam_sample, arg, res, iw, w, z, sb_table, &t, out_on, values, 0, 0, 0, 0, 0)) return -1;
+    scatter(outputs, values, 0);
+    for (k = 1; k <= SB_STEPS; ++k) {
+        t = h * (double)k;
+        arg[0] = z; arg[1] = sb_table + (size_t)k * SB_NCOL; arg[2] = &t; arg[3] = g_on; arg[4] = out_on;
+        res[0] = z1; res[1] = values;
+        if (symbeam_step_sample(arg, res, iw, w, 0)) return -1;
+        swap = z; z = z1; z1 = swap;
+        scatter(outputs, values, k);
+    }
+    if (SB_AFTER_EXIT_STEPS > 0) {
+        if (call(symbeam_restart, arg, res, iw, w, z, p, 0, 0, z1, 0, 0, 0, 0, 0)) return -1;
+        swap = z; z = z1; z1 = swap;
+    }
+    for (k = SB_STEPS + 1; k <= SB_STEPS + SB_AFTER_EXIT_STEPS; ++k) {
+        t = h * (double)k;
+        if (call(symbeam_free_step_sample, arg, res, iw, w, z, &t, g_off, out_off, z1, values, 0, 0, 0, 0)) return -1;
+        swap = z; z = z1; z1 = swap;
+        scatter(outputs, values, k);
+    }
+    return 0;
+}
+#endif
+
 static double seconds(void) {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -252,6 +312,12 @@ int main(int argc, char **argv) {
     if (check_parameters(p) != 0) return 2;
 
     SB_WORK(&sz_arg, &sz_res, &sz_iw, &sz_w);
+#ifdef SB_STEPPED
+    if (sz_arg < SB_STEP_SZ_ARG) sz_arg = SB_STEP_SZ_ARG;
+    if (sz_res < SB_STEP_SZ_RES) sz_res = SB_STEP_SZ_RES;
+    if (sz_iw < SB_STEP_SZ_IW) sz_iw = SB_STEP_SZ_IW;
+    if (sz_w < SB_STEP_SZ_W) sz_w = SB_STEP_SZ_W;
+#endif
     arg = calloc((size_t)(sz_arg > 0 ? sz_arg : 1), sizeof *arg);
     res = calloc((size_t)(sz_res > 0 ? sz_res : 1), sizeof *res);
     iw = calloc((size_t)(sz_iw > 0 ? sz_iw : 1), sizeof *iw);
@@ -272,14 +338,19 @@ int main(int argc, char **argv) {
 
     SB_INCREF();
     mem = SB_CHECKOUT();
-    if (SB_EVAL(arg, res, iw, w, mem) != 0) {
+#ifdef SB_STEPPED
+#define SB_EVALUATE() stepped(p, outputs, arg, res, iw, w)
+#else
+#define SB_EVALUATE() SB_EVAL(arg, res, iw, w, mem)
+#endif
+    if (SB_EVALUATE() != 0) {
         fprintf(stderr, "%s: solver error: the generated function returned a failure\n", SB_PROGRAM);
         status = 3;
     }
     if (status == 0 && repeat > 0) {
         double start = seconds(), elapsed;
         for (r = 0; r < repeat; ++r) {
-            if (SB_EVAL(arg, res, iw, w, mem) != 0) {
+            if (SB_EVALUATE() != 0) {
                 status = 3;
                 break;
             }

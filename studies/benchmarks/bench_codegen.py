@@ -248,6 +248,16 @@ def main() -> None:
                                capture_output=True, text=True, check=True)
             times.append(float(re.search(r"([0-9.]+) us per traversal", r.stderr).group(1)) * 1e-6)
         rows.append((f"standalone, all CSV outputs (--repeat {repeat})", float(np.median(times)), float(np.min(times))))
+        # the same program evaluating the library's response function (CasADi's mapaccum) instead of its own loop
+        subprocess.run(["cc", *flags, "-DSB_NO_STEPPED", "traversal_main.c", "traversal.o", "-o", "plain", "-lm"],
+                       cwd=folder, check=True)
+        times = []
+        for _ in range(5):
+            r = subprocess.run([str(Path(folder) / "plain"), "--repeat", str(repeat), "--out", os.devnull],
+                               capture_output=True, text=True, check=True)
+            times.append(float(re.search(r"([0-9.]+) us per traversal", r.stderr).group(1)) * 1e-6)
+        rows.append(("standalone, -DSB_NO_STEPPED (response function)", float(np.median(times)),
+                     float(np.min(times))))
     base = rows[1][1]
     print(f"{'':44s} {'median':>13s} {'min':>13s}  {'VM / this':>9s}")
     for name, med, low in rows:

@@ -89,6 +89,36 @@ def test_library_and_program_equal_the_virtual_machine(tmp_path, supports, vehic
         assert_close(table[:, j], values, f"program {name}")
 
 
+@needs_compiler
+@pytest.mark.parametrize("vehicle", ["full", "sprung-hertz", "two-mass"])
+def test_the_stepped_program_equals_the_library_with_free_vibration(tmp_path, vehicle):
+    """A tabulated program rolls the generated step itself (codegen_main.c, SB_STEPPED): every sample,
+    free vibration after the exit included, equals the library's response function."""
+    from symbeam.vehicles import SprungWheel, TwoMassVehicle
+    axle = {"full": VEHICLES["full"],
+            "sprung-hertz": SprungWheel(2629.0, "hertz", hertz_coefficient=1e11, separation=True),
+            "two-mass": TwoMassVehicle(wheel_mass=500.0, body_mass=2000.0, suspension_stiffness=5e5,
+                                       suspension_damping=1e4)}[vehicle]
+    # the full moving mass leaves a free end, where q'' jumps: the program must restart from a(T+)
+    beam = Beam(**CANTILEVER, supports="fixed-free" if vehicle == "full" else "pinned-pinned")
+    system = build_system(beam, axle, Motion(50.8, after_exit=0.02), modes=2)
+    points = (3.81, 6.0)
+    paths = codegen.write_standalone(system, tmp_path, steps=STEPS, points=points, flags=FLAGS)
+    assert "#define SB_STEPPED 1" in paths["case_header"].read_text()
+    library = ca.external("symbeam_response", str(paths["library"].resolve()))
+    p = system.parameters(speed=31.0)
+    result = subprocess.run([str(paths["executable"]), "speed=31.0"], capture_output=True, text=True, check=True)
+    (tmp_path / "out.csv").write_text(result.stdout)
+    header, table = read_csv(tmp_path / "out.csv")
+    samples = STEPS + codegen._steps_after(system, STEPS, None) + 1
+    assert table.shape == (samples, len(header)) and samples > STEPS + 1
+    expected = [np.asarray(v) for v in library(p)]
+    columns = codegen._columns(system, codegen.CSV_OUTPUTS, [codegen_label(x) for x in points])
+    assert [c[0] for c in columns] == header
+    for j, (name, output, row) in enumerate(columns):
+        assert_close(table[:, j], expected[output][row], f"{vehicle} program {name}")
+
+
 def codegen_label(x: float) -> str:
     from symbeam.cases import point_label
     return point_label(x)
