@@ -51,9 +51,8 @@ from .system import System
 
 __all__ = ["CompilerWarning", "RESPONSE_OUTPUTS", "CSV_OUTPUTS", "DEFAULT_FLAGS", "CODEGEN_METHODS", "find_compiler",
            "cache_directory", "check_generable", "compile_function", "response_function", "jacobian_function",
-           "sweep_function", "resolve_tabulate", "compiled_traversal", "compiled_jacobian", "compiled_sweep",
-           "write_standalone",
-           "codegen_case", "build_commands"]
+           "sweep_function", "resolve_tabulate", "fast_functions", "compiled_traversal", "compiled_jacobian",
+           "compiled_sweep", "write_standalone", "codegen_case", "build_commands"]
 
 #: every output :func:`response_function` can produce (rows: axles, output points or 1)
 RESPONSE_OUTPUTS = ("time", "wheel_position", "deflection", "bending_moment", "wheel_acceleration", "contact_force",
@@ -137,16 +136,19 @@ def _generate(functions: Sequence[ca.Function], directory: Path, basename: str) 
     return directory / f"{basename}.c", directory / f"{basename}.h"
 
 
-def _library_command(compiler: str, flags, source: str, library: str) -> list[str]:
-    return [compiler, *flags, "-fPIC", "-shared", source, "-o", library, "-lm"]
+def _standalone_commands(compiler: str, flags, stepped: bool = False) -> list[list[str]]:
+    """Compile the generated C once (position independent), then link the library and the program.
 
-
-def _standalone_commands(compiler: str, flags) -> list[list[str]]:
-    """Compile the generated C once (position independent), then link the library and the program."""
+    ``stepped``: also compile the loop over the generated step functions (``traversal_stepper.c``)
+    into both.
+    """
     b = _BASENAME
-    return [[compiler, *flags, "-fPIC", "-c", f"{b}.c", "-o", f"{b}.o"],
-            [compiler, "-shared", f"{b}.o", "-o", f"lib{b}.so", "-lm"],
-            [compiler, *flags, f"{b}_main.c", f"{b}.o", "-o", b, "-lm"]]
+    objects = [f"{b}.o"] + ([f"{b}_stepper.o"] if stepped else [])
+    commands = [[compiler, *flags, "-fPIC", "-c", f"{b}.c", "-o", f"{b}.o"]]
+    if stepped:
+        commands.append([compiler, *flags, "-fPIC", "-c", f"{b}_stepper.c", "-o", f"{b}_stepper.o"])
+    return commands + [[compiler, "-shared", *objects, "-o", f"lib{b}.so", "-lm"],
+                       [compiler, *flags, f"{b}_main.c", *objects, "-o", b, "-lm"]]
 
 
 def _sha256_file(path: Path) -> str:
@@ -179,20 +181,31 @@ def _entry_is_valid(entry: Path, key: str, library: Path) -> bool:
 
 
 def cached_library(function: ca.Function, *, cache_dir: str | os.PathLike | None = None,
-                   flags: Sequence[str] = DEFAULT_FLAGS, compiler: str | None = None) -> Path:
+                   flags: Sequence[str] = DEFAULT_FLAGS, compiler: str | None = None,
+                   also: Sequence[ca.Function] = (), sources: dict[str, str] | None = None,
+                   light: Sequence[str] = ()) -> Path:
     """Build (or find in the cache) the shared library of ``function``; returns its path.
 
-    Raises InputError if the Function cannot be generated, SolverError if no compiler is
-    found or compilation fails. :func:`compile_function` is the loading counterpart.
+    ``also``: more Functions in the library, each then generated into a C file of its own
+    (``<name>.c``, ``<name>.h``) and the files compiled in parallel; those named in ``light``
+    (evaluated once per call, not once per step) with ``-O1`` after ``flags``. ``sources``: more
+    files (name -> text) written beside them, the ``.c`` ones compiled in (the stepped
+    traversal's loop, :func:`fast_functions`). All of it is part of the cache key. Raises
+    InputError if a Function cannot be generated, SolverError if no compiler is found or
+    compilation fails. :func:`compile_function` is the loading counterpart.
     """
-    check_generable(function)
+    for f in (function, *also):
+        check_generable(f)
     flags = _check_flags(flags)
     compiler = compiler or find_compiler()
     if compiler is None:
         raise SolverError("C compiler", "none found (set $CC or install cc, gcc or clang)")
     name = function.name()
+    sources = dict(sources or {})
     digest = hashlib.sha256()
-    for part in (function.serialize(), ca.__version__, compiler, " ".join(flags), str(_CACHE_FORMAT)):
+    extra = [f"{k}\0{v}" for k, v in sorted(sources.items())]
+    for part in (function.serialize(), *(f.serialize() for f in also), *extra, " ".join(light), ca.__version__,
+                 compiler, " ".join(flags), str(_CACHE_FORMAT)):
         digest.update(part.encode())
         digest.update(b"\0")
     key = digest.hexdigest()
@@ -205,14 +218,60 @@ def cached_library(function: ca.Function, *, cache_dir: str | os.PathLike | None
     (entry / "meta.json").unlink(missing_ok=True)  # from here on the entry is incomplete
     with tempfile.TemporaryDirectory(dir=root, prefix=".build-") as tmp:
         tmp_dir = Path(tmp)
-        source, _ = _generate([function], tmp_dir, name)
-        _run(_library_command(compiler, flags, source.name, f"{name}.so"), tmp_dir)
-        for produced in (f"{name}.c", f"{name}.h", f"{name}.so"):
-            os.replace(tmp_dir / produced, entry / produced)
+        produced = []
+        if also:
+            units = []
+            for f in (function, *also):
+                source, _ = _generate([f], tmp_dir, f.name())
+                units.append((source.name, (*flags, "-O1") if f.name() in light else flags))
+                produced += [f"{f.name()}.c", f"{f.name()}.h"]
+        else:
+            source, _ = _generate([function], tmp_dir, name)
+            units = [(source.name, flags)]
+            produced += [f"{name}.c", f"{name}.h"]
+        for file_name, text in sources.items():
+            (tmp_dir / file_name).write_text(text)
+            if file_name.endswith(".c"):
+                units.append((file_name, flags))
+        objects = _compile_objects(units, compiler, tmp_dir)
+        _run([compiler, *flags, "-shared", *objects, "-o", f"{name}.so", "-lm"], tmp_dir)
+        for file_name in (*produced, f"{name}.so", *sources):
+            os.replace(tmp_dir / file_name, entry / file_name)
     meta = {"key": key, "name": name, "casadi": ca.__version__, "format": _CACHE_FORMAT, "compiler": compiler,
             "flags": list(flags), "library_sha256": _sha256_file(library)}
     _write_atomic(entry / "meta.json", json.dumps(meta, indent=2) + "\n")
     return library
+
+
+def _compile_objects(units: Sequence[tuple[str, Sequence[str]]], compiler: str, cwd: Path) -> list[str]:
+    """Compile each (C file, flags) to a position-independent object, as many at once as there are CPUs."""
+    jobs = max(1, os.cpu_count() or 1)
+    running: list[tuple[list[str], subprocess.Popen]] = []
+    objects = []
+
+    def finish(command, process):
+        out, err = process.communicate()
+        if process.returncode != 0:
+            tail = (err or out).strip().splitlines()[-20:]
+            raise SolverError("C compiler", f"`{shlex.join(command)}` failed: " + "\n".join(tail),
+                              status=str(process.returncode))
+
+    try:
+        for source, flags in units:
+            obj = source[:-2] + ".o"
+            command = [compiler, *flags, "-fPIC", "-c", source, "-o", obj]
+            running.append((command, subprocess.Popen(command, cwd=cwd, stdout=subprocess.PIPE,
+                                                      stderr=subprocess.PIPE, text=True)))
+            objects.append(obj)
+            if len(running) >= jobs:
+                finish(*running.pop(0))
+        while running:
+            finish(*running.pop(0))
+    finally:
+        for _, process in running:  # after a failure: do not leave compilers behind
+            process.kill()
+            process.wait()
+    return objects
 
 
 def compile_function(function: ca.Function, *, cache_dir: str | os.PathLike | None = None,
@@ -462,10 +521,87 @@ def sweep_function(system: System, steps: int = 500, points=None, count: int = 1
     return ca.Function(name, [p], mapped.call([p]), ["p"], list(response.name_out()))
 
 
+def _stepped(system: System, options: dict) -> bool:
+    """Whether the compiled_* helpers can use the stepped loop (:func:`fast_functions`) for these options."""
+    known = {"after_exit_steps", "beta", "gamma", "solve", "method", "tabulate", "layout", "traversal", "name"}
+    if set(options) - known or options.get("layout", "step") != "step" or options.get("traversal") is not None:
+        return False
+    if find_compiler() is None:
+        return False  # compile_function falls back to the virtual machine, with its warning
+    return resolve_tabulate(system, options.get("tabulate", "auto"))
+
+
+#: the stepper functions the stepped response and the stepped sweep call (codegen_stepper.c)
+_RESPONSE_PIECES = ("symbeam_start", "symbeam_sample", "symbeam_step_sample", "symbeam_restart",
+                    "symbeam_free_step_sample")
+_SWEEP_PIECES = ("symbeam_start", "symbeam_restart", "symbeam_point_shapes", "symbeam_step_deflection",
+                 "symbeam_free_step_deflection")
+
+
+def fast_functions(system: System, steps: int = 500, points=None, count: int = 0, *,
+                   after_exit_steps: int | None = None, beta: float = 0.25, gamma: float = 0.5,
+                   solve: str = "structured", cache_dir: str | os.PathLike | None = None,
+                   flags: Sequence[str] = DEFAULT_FLAGS, response: bool = True,
+                   **_ignored) -> tuple[ca.Function | None, ca.Function | None]:
+    """The tabulated traversal as a compiled loop over the generated step functions: (response, sweep).
+
+    ``response``: p -> the :data:`CSV_OUTPUTS` of :func:`response_function`, the same shapes,
+    computed by ``codegen_stepper.c`` (``symbeam_fast_response``), which rolls the generated
+    step and sample functions itself instead of through CasADi's ``mapaccum`` (whose copies
+    between calls cost about a third of the compiled traversal). ``sweep`` (``count`` > 0):
+    P (n_p x count) -> (deflection_min, deflection_max), points x count, each column's extreme
+    deflections (``symbeam_fast_sweep``); None if ``count`` is 0. ``response=False`` builds
+    the sweep alone (and returns None for the response). Both equal the Functions of
+    :func:`response_function` and :func:`sweep_function` to rounding (the same step units).
+    Cached like :func:`compile_function`. Raises InputError if the system cannot be tabulated,
+    SolverError without a C compiler.
+    """
+    from .integrate.tabulated import _table, check_tabulable, stepper_functions
+    check_tabulable(system)
+    points = _check_points(system, points)
+    if isinstance(count, bool) or not isinstance(count, int) or count < 0:
+        raise InputError("count", count, "an integer >= 0 (traversals per sweep call; 0: no sweep)")
+    n_after = _steps_after(system, steps, after_exit_steps)
+    # names and shapes of the outputs (the MX graph is built, not generated)
+    response_fn = response_function(system, steps, points, outputs=CSV_OUTPUTS, after_exit_steps=n_after, beta=beta,
+                                    gamma=gamma, solve=solve, tabulate=True)
+    stepper = stepper_functions(system, steps, points, beta=beta, gamma=gamma, solve=solve)
+    wanted = set(_RESPONSE_PIECES if response else ()) | set(_SWEEP_PIECES if count else ())
+    if not wanted:
+        raise InputError("count", count, "an integer >= 1 when response=False (nothing to build otherwise)")
+    stepper = {k: f for k, f in stepper.items() if k in wanted}
+    header = _stepper_header(stepper, _table(system, steps), response_fn, steps=steps, after_exit_steps=n_after,
+                             n_parameters=len(system.parameter_names), n_points=len(points), sweep_count=count,
+                             generated=list(stepper))
+    sources = {f"{_BASENAME}_stepper.h": header,
+               f"{_BASENAME}_stepper.c": Path(__file__).with_name(_STEPPER_SOURCE).read_text()}
+    pieces = list(stepper.values())  # the response function itself is not needed (nor its copy of the table)
+    # the functions called once per traversal are compiled with -O1 (their -O3 took most of the build time)
+    light = ("symbeam_start", "symbeam_restart", "symbeam_point_shapes", "symbeam_sample")
+    library = str(cached_library(pieces[0], cache_dir=cache_dir, flags=flags, also=pieces[1:], sources=sources,
+                                 light=light).resolve())
+    return (ca.external("symbeam_fast_response", library) if response else None,
+            ca.external("symbeam_fast_sweep", library) if count else None)
+
+
 def compiled_traversal(system: System, steps: int = 500, points=None, *, outputs=CSV_OUTPUTS,
                        cache_dir: str | os.PathLike | None = None, flags: Sequence[str] = DEFAULT_FLAGS,
                        **options) -> ca.Function:
-    """:func:`response_function`, compiled (see :func:`compile_function`); ``options`` go to the former."""
+    """:func:`response_function`, compiled (see :func:`compile_function`); ``options`` go to the former.
+
+    For a tabulated traversal and outputs among :data:`CSV_OUTPUTS`, the compiled loop of
+    :func:`fast_functions` (``symbeam_fast_response``, or a Function picking its outputs; the
+    same inputs, outputs and numbers).
+    """
+    outputs = _check_outputs(outputs)
+    if set(outputs) <= set(CSV_OUTPUTS) and _stepped(system, options):
+        fast = fast_functions(system, steps, points, cache_dir=cache_dir, flags=flags, **options)[0]
+        if outputs == CSV_OUTPUTS:
+            return fast
+        p = ca.MX.sym("p", system.p.shape[0])
+        values = dict(zip(CSV_OUTPUTS, fast(p)))
+        return ca.Function(options.get("name", "symbeam_response"), [p], [values[o] for o in outputs], ["p"],
+                           list(outputs))
     return compile_function(response_function(system, steps, points, outputs=outputs, **options),
                             cache_dir=cache_dir, flags=flags)
 
@@ -480,15 +616,24 @@ def compiled_jacobian(system: System, steps: int = 500, points=None, *,
 def compiled_sweep(system: System, steps: int = 500, points=None, count: int = 100, *,
                    cache_dir: str | os.PathLike | None = None, flags: Sequence[str] = DEFAULT_FLAGS,
                    **options) -> ca.Function:
-    """:func:`sweep_function`, compiled."""
-    return compile_function(sweep_function(system, steps, points, count, **options), cache_dir=cache_dir,
-                            flags=flags)
+    """:func:`sweep_function`, compiled.
+
+    For a tabulated traversal with the default outputs (extreme deflections), the compiled
+    loop of :func:`fast_functions` (``symbeam_fast_sweep``; the same inputs, outputs and numbers).
+    """
+    outputs = options.pop("outputs", ("deflection_min", "deflection_max"))
+    if isinstance(count, int) and not isinstance(count, bool) and count >= 1 and \
+            tuple(outputs) == ("deflection_min", "deflection_max") and _stepped(system, options):
+        return fast_functions(system, steps, points, count, cache_dir=cache_dir, flags=flags, response=False,
+                              **options)[1]
+    return compile_function(sweep_function(system, steps, points, count, outputs=outputs, **options),
+                            cache_dir=cache_dir, flags=flags)
 
 
 # -- the standalone program --------------------------------------------------------------------
-def build_commands(flags: Sequence[str] = DEFAULT_FLAGS, compiler: str = "cc") -> list[str]:
+def build_commands(flags: Sequence[str] = DEFAULT_FLAGS, compiler: str = "cc", stepped: bool = False) -> list[str]:
     """The shell commands, run inside the output folder, that build the library and the program."""
-    return [shlex.join(c) for c in _standalone_commands(compiler, _check_flags(flags))]
+    return [shlex.join(c) for c in _standalone_commands(compiler, _check_flags(flags), stepped)]
 
 
 def _c_string(text: str) -> str:
@@ -538,11 +683,10 @@ def _columns(system: System, outputs: tuple[str, ...], labels: Sequence[str]) ->
 
 
 def _case_header(system: System, response: ca.Function, columns, *, case_name: str, steps: int,
-                 after_exit_steps: int, constant_speed: bool = False) -> str:
+                 after_exit_steps: int, constant_speed: bool = False, stepped: bool = False) -> str:
     names = system.parameter_names
     bounds = [_parameter_bounds(n, constant_speed) for n in names]
     fn = response.name()
-    samples = steps + after_exit_steps + 1
 
     def array(ctype: str, name: str, items) -> str:
         return f"static const {ctype} {name}[] = {{{', '.join(items)}}};\n"
@@ -556,8 +700,7 @@ def _case_header(system: System, response: ca.Function, columns, *, case_name: s
     for macro, suffix in (("EVAL", ""), ("WORK", "_work"), ("CHECKOUT", "_checkout"), ("RELEASE", "_release"),
                           ("INCREF", "_incref"), ("DECREF", "_decref")):
         lines.append(f"#define SB_{macro} {fn}{suffix}\n")
-    lines += [f"#define SB_STEPS {steps}\n", f"#define SB_AFTER_EXIT_STEPS {after_exit_steps}\n",
-              f"#define SB_N_SAMPLES {samples}\n\n", f"#define SB_N_PARAMETERS {len(names)}\n",
+    lines += [_shared_macros(steps, after_exit_steps, len(names), response), "\n",
               array("char *const", "sb_parameter_names", [_c_string(n) for n in names]),
               array("double", "sb_parameter_defaults", [_c_double(v) for v in system.defaults]),
               array("double", "sb_parameter_low", [_c_double(b[0]) for b in bounds]),
@@ -568,32 +711,68 @@ def _case_header(system: System, response: ca.Function, columns, *, case_name: s
               f"#define SB_INDEX_LENGTH {index('length')}\n", f"#define SB_INDEX_SPEED {index('speed')}\n",
               f"#define SB_INDEX_ACCELERATION {index('acceleration')}\n",
               f"#define SB_MAX_OFFSET {_c_double(max(a.offset for a in system.axles))}\n\n",
-              f"#define SB_N_OUTPUTS {response.n_out()}\n",
               array("char *const", "sb_output_names", [_c_string(o) for o in response.name_out()]),
               array("int", "sb_output_rows", [str(response.size1_out(i)) for i in range(response.n_out())]),
               f"#define SB_N_COLUMNS {len(columns)}\n",
               array("char *const", "sb_column_names", [_c_string(c[0]) for c in columns]),
               array("int", "sb_column_output", [str(c[1]) for c in columns]),
-              array("int", "sb_column_row", [str(c[2]) for c in columns]),
-              "\n#endif\n"]
+              array("int", "sb_column_row", [str(c[2]) for c in columns])]
+    if stepped:
+        lines.append("\n/* the program rolls the generated step itself (codegen_stepper.c); -DSB_NO_STEPPED evaluates "
+                     f"{fn} instead */\n#ifndef SB_NO_STEPPED\n#include \"{_BASENAME}_stepper.h\"\n"
+                     "#define SB_STEPPED 1\n#endif\n")
+    lines.append("\n#endif\n")
     return "".join(lines)
 
 
-def _stepper_header(stepper: dict[str, ca.Function], table) -> str:
-    """The macros and the shape table codegen_main.c's stepped() needs (SB_STEPPED)."""
-    start, sample = stepper["symbeam_start"], stepper["symbeam_sample"]
+_STEPPER_SOURCE = "codegen_stepper.c"  #: package data: the loop over the generated step functions
+
+
+def _shared_macros(steps: int, after_exit_steps: int, n_parameters: int, response: ca.Function) -> str:
+    """Macros both the case header and the stepper header define, written identically (C allows that)."""
+    return (f"#define SB_STEPS {steps}\n#define SB_AFTER_EXIT_STEPS {after_exit_steps}\n"
+            f"#define SB_N_SAMPLES {steps + after_exit_steps + 1}\n#define SB_N_PARAMETERS {n_parameters}\n"
+            f"#define SB_N_OUTPUTS {response.n_out()}\n")
+
+
+def _stepper_header(stepper: dict[str, ca.Function], table, response: ca.Function, *, steps: int,
+                    after_exit_steps: int, n_parameters: int, n_points: int, sweep_count: int,
+                    generated: Sequence[str] = (_BASENAME,)) -> str:
+    """``traversal_stepper.h``: what codegen_stepper.c needs to roll the generated step functions."""
+    start = stepper["symbeam_start"]
+    with_response = "symbeam_step_sample" in stepper
+    sweep_count = sweep_count if "symbeam_step_deflection" in stepper else 0
     sizes = {what: max(getattr(f, f"sz_{what}")() for f in stepper.values()) for what in ("arg", "res", "iw", "w")}
-    lines = ["\n/* the traversal rolled by the program: symbeam.integrate.tabulated.stepper_functions */\n",
-             "#ifndef SB_NO_STEPPED /* -DSB_NO_STEPPED: evaluate the library's response function instead */\n",
-             "#define SB_STEPPED 1\n#endif\n", f"#define SB_NZ {start.nnz_out(0)}\n",
-             f"#define SB_NCOL {table.shape[0]}\n",
-             f"#define SB_NG_ON {start.nnz_out(2)}\n", f"#define SB_NG_OFF {start.nnz_out(3)}\n",
-             f"#define SB_NGO_ON {start.nnz_out(4)}\n", f"#define SB_NGO_OFF {start.nnz_out(5)}\n",
-             f"#define SB_NV {sample.nnz_out(0)}\n"]
+    rows = ", ".join(str(response.size1_out(i)) for i in range(response.n_out()))
+    lines = ["/* Generated by symbeam.codegen: sizes and shape table of the stepped traversal, read by\n"
+             " * codegen_stepper.c (symbeam.integrate.tabulated.stepper_functions). */\n",
+             "#ifndef TRAVERSAL_STEPPER_H\n#define TRAVERSAL_STEPPER_H\n",
+             "".join(f'#include "{g}.h"\n' for g in generated) + "\n",
+             "#ifndef CASADI_SYMBOL_EXPORT\n#if defined(_WIN32)\n#define CASADI_SYMBOL_EXPORT __declspec(dllexport)\n"
+             "#else\n#define CASADI_SYMBOL_EXPORT __attribute__((visibility(\"default\")))\n#endif\n#endif\n\n",
+             _shared_macros(steps, after_exit_steps, n_parameters, response),
+             f"#define SB_N_POINTS {n_points}\n#define SB_SWEEP_COUNT {sweep_count}\n",
+             f"#define SB_WITH_RESPONSE {int(with_response)}\n",
+             f"#define SB_NZ {start.nnz_out(0)}\n#define SB_NCOL {table.shape[0]}\n",
+             f"#define SB_NG_ON {start.nnz_out(2)}\n#define SB_NG_OFF {start.nnz_out(3)}\n",
+             f"#define SB_NGO_ON {start.nnz_out(4)}\n#define SB_NGO_OFF {start.nnz_out(5)}\n",
+             f"#define SB_NV {stepper['symbeam_sample'].nnz_out(0) if with_response else 1}\n"]
     lines += [f"#define SB_STEP_SZ_{what.upper()} {size}\n" for what, size in sizes.items()]
+    lines.append(f"static const int sb_stepper_output_rows[] = {{{rows}}};\n")
+    # symbeam_fast_response's signature: that of the response function (dense: {rows, columns, 1})
+    samples = steps + after_exit_steps + 1
+    lines.append(f"static const casadi_int sb_fast_in[3] = {{{n_parameters}, 1, 1}};\n")
+    for i in range(response.n_out()):
+        lines.append(f"static const casadi_int sb_fast_out{i}[3] = {{{response.size1_out(i)}, {samples}, 1}};\n")
+    lines.append("static const casadi_int *const sb_fast_out[] = {"
+                 + ", ".join(f"sb_fast_out{i}" for i in range(response.n_out())) + "};\n")
+    lines.append("static const char *const sb_fast_out_names[] = {"
+                 + ", ".join(_c_string(n) for n in response.name_out()) + "};\n")
     # psi, psi', psi'' at x = k L / steps, column k; repr round-trips every double exactly
     values = ",".join(repr(float(v)) for v in np.asarray(table, dtype=float).ravel(order="F"))
     lines.append(f"static const double sb_table[{table.size}] = {{{values}}};\n")
+    lines.append("\nint sb_stepped_values(const double *p, double *values, const casadi_real **arg, casadi_real **res,"
+                 "\n                      casadi_int *iw, casadi_real *w);\n\n#endif\n")
     return "".join(lines)
 
 
@@ -730,9 +909,11 @@ def write_standalone(system: System, directory: str | os.PathLike, *, steps: int
         functions.append(sweep_function(system, steps, points, sweep, **options))
     stepper = None
     if tabulated:
-        # the program rolls the tabulated step itself (see codegen_main.c)
-        from .integrate.tabulated import _table, stepper_functions
+        # the program rolls the tabulated step itself (codegen_stepper.c)
+        from .integrate.tabulated import stepper_functions
         stepper = stepper_functions(system, steps, points, beta=beta, gamma=gamma, solve=solve)
+        wanted = set(_RESPONSE_PIECES) | set(_SWEEP_PIECES if sweep else ())
+        stepper = {k: f for k, f in stepper.items() if k in wanted}
         functions += list(stepper.values())
     out = Path(directory)
     out.mkdir(parents=True, exist_ok=True)
@@ -742,21 +923,30 @@ def write_standalone(system: System, directory: str | os.PathLike, *, steps: int
     paths = {"source": source, "header": header, "main": out / f"{b}_main.c", "case_header": out / f"{b}_case.h",
              "makefile": out / "Makefile", "readme": out / "README.md", "params": out / "params.txt"}
     shutil.copyfile(Path(__file__).with_name("codegen_main.c"), paths["main"])
-    header_text = _case_header(system, response, columns, case_name=case_name, steps=steps,
-                               after_exit_steps=n_after, constant_speed=tabulated)
+    paths["case_header"].write_text(_case_header(system, response, columns, case_name=case_name, steps=steps,
+                                                 after_exit_steps=n_after, constant_speed=tabulated,
+                                                 stepped=stepper is not None))
+    objects = f"{b}.o"
     if stepper is not None:
-        header_text = header_text.replace("\n#endif\n", _stepper_header(stepper, _table(system, steps)) + "\n#endif\n")
-    paths["case_header"].write_text(header_text)
+        from .integrate.tabulated import _table
+        paths["stepper_source"], paths["stepper_header"] = out / f"{b}_stepper.c", out / f"{b}_stepper.h"
+        shutil.copyfile(Path(__file__).with_name(_STEPPER_SOURCE), paths["stepper_source"])
+        paths["stepper_header"].write_text(_stepper_header(
+            stepper, _table(system, steps), response, steps=steps, after_exit_steps=n_after,
+            n_parameters=len(system.parameter_names), n_points=len(points), sweep_count=sweep))
+        objects += f" {b}_stepper.o"
     values = "".join(f"{n} = {float(v)!r}\n" for n, v in zip(system.parameter_names, system.defaults))
     paths["params"].write_text("# parameters of the case (SI units); edit and pass with --params\n" + values)
-    commands = build_commands(flags)
+    commands = build_commands(flags, stepped=stepper is not None)
     flag_text = " ".join(shlex.quote(f) for f in flags)
+    stepper_rule = (f"{b}_stepper.o: {b}_stepper.c {b}_stepper.h {b}.h\n\t$(CC) $(CFLAGS) -fPIC -c {b}_stepper.c -o "
+                    f"{b}_stepper.o\n\n") if stepper is not None else ""
     paths["makefile"].write_text(
         f"CC ?= cc\nCFLAGS ?= {flag_text}\n\nall: lib{b}.so {b}\n\n"
-        f"{b}.o: {b}.c {b}.h\n\t$(CC) $(CFLAGS) -fPIC -c {b}.c -o {b}.o\n\n"
-        f"lib{b}.so: {b}.o\n\t$(CC) -shared {b}.o -o lib{b}.so -lm\n\n"
-        f"{b}: {b}_main.c {b}_case.h {b}.o\n\t$(CC) $(CFLAGS) {b}_main.c {b}.o -o {b} -lm\n\n"
-        f"clean:\n\trm -f {b}.o lib{b}.so {b}\n\n.PHONY: all clean\n")
+        f"{b}.o: {b}.c {b}.h\n\t$(CC) $(CFLAGS) -fPIC -c {b}.c -o {b}.o\n\n{stepper_rule}"
+        f"lib{b}.so: {objects}\n\t$(CC) -shared {objects} -o lib{b}.so -lm\n\n"
+        f"{b}: {b}_main.c {b}_case.h {objects}\n\t$(CC) $(CFLAGS) {b}_main.c {objects} -o {b} -lm\n\n"
+        f"clean:\n\trm -f {objects} lib{b}.so {b}\n\n.PHONY: all clean\n")
     paths["readme"].write_text(_readme(case_name=case_name, system=system, steps=steps, after_exit_steps=n_after,
                                        commands=commands, functions=functions, columns=columns,
                                        tabulated=tabulated))
@@ -767,7 +957,7 @@ def write_standalone(system: System, directory: str | os.PathLike, *, steps: int
                           "but built neither the library nor the program; see README.md there", CompilerWarning,
                           stacklevel=2)
         else:
-            for command in _standalone_commands(compiler, flags):
+            for command in _standalone_commands(compiler, flags, stepper is not None):
                 _run(command, out)
             paths["library"] = out / f"lib{b}.so"
             paths["executable"] = out / b

@@ -12,9 +12,9 @@
  *
  * When the header defines SB_STEPPED (a traversal whose mode shapes at the wheel are
  * tabulated, symbeam.integrate.tabulated), the program rolls the generated step itself
- * (stepped() below): the generated symbeam_start, symbeam_step, symbeam_sample, ...
- * functions perform the operations of the library's response function, without the
- * copies CasADi's mapaccum makes between its calls.
+ * (sb_stepped_values in codegen_stepper.c, linked in): the generated symbeam_start,
+ * symbeam_step_sample, ... functions perform the operations of the library's response
+ * function, without the copies CasADi's mapaccum makes between its calls.
  *
  * Exit status: 0 success, 2 bad input (unknown parameter, bad number, value out of
  * range), 3 evaluation failure (non-finite response), 1 anything else (out of memory,
@@ -193,54 +193,20 @@ static int check_parameters(const double *p) {
 }
 
 #ifdef SB_STEPPED
-/* Call a generated function with up to six inputs and six outputs (CasADi's C API). */
-typedef int (*sb_function)(const casadi_real **, casadi_real **, casadi_int *, casadi_real *, int);
+/* The traversal rolled by codegen_stepper.c (sb_stepped_values), its samples scattered into the outputs. */
+static double sb_values[(size_t)SB_N_SAMPLES * SB_NV];
 
-static int call(sb_function f, const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w,
-                const casadi_real *a0, const casadi_real *a1, const casadi_real *a2, const casadi_real *a3,
-                casadi_real *r0, casadi_real *r1, casadi_real *r2, casadi_real *r3, casadi_real *r4,
-                casadi_real *r5) {
-    arg[0] = a0; arg[1] = a1; arg[2] = a2; arg[3] = a3;
-    res[0] = r0; res[1] = r1; res[2] = r2; res[3] = r3; res[4] = r4; res[5] = r5;
-    return f(arg, res, iw, w, 0);
-}
-
-/* One sample's values (the rows of every output, in order) into the output arrays. */
-static void scatter(double *const *outputs, const double *values, int s) {
-    int o, r, k = 0;
-    for (o = 0; o < SB_N_OUTPUTS; ++o) {
-        for (r = 0; r < sb_output_rows[o]; ++r) outputs[o][r + sb_output_rows[o] * s] = values[k++];
-    }
-}
-
-/* The traversal rolled here: start, then step and sample N times, then the free vibration. */
 static int stepped(const double *p, double *const *outputs, const casadi_real **arg, casadi_real **res,
                    casadi_int *iw, casadi_real *w) {
-    double buffers[2][SB_NZ], h, g_on[SB_NG_ON + 1], g_off[SB_NG_OFF + 1], out_on[SB_NGO_ON + 1],
-        out_off[SB_NGO_OFF + 1], values[SB_NV], t;
-    double *z = buffers[0], *z1 = buffers[1], *swap;
-    int k;
-    if (call(symbeam_start, arg, res, iw, w, p, 0, 0, 0, z, &h, g_on, g_off, out_on, out_off)) return -1;
-    t = 0.0;
-    if (call(symbeam_sample, arg, res, iw, w, z, sb_table, &t, out_on, values, 0, 0, 0, 0, 0)) return -1;
-    scatter(outputs, values, 0);
-    for (k = 1; k <= SB_STEPS; ++k) {
-        t = h * (double)k;
-        arg[0] = z; arg[1] = sb_table + (size_t)k * SB_NCOL; arg[2] = &t; arg[3] = g_on; arg[4] = out_on;
-        res[0] = z1; res[1] = values;
-        if (symbeam_step_sample(arg, res, iw, w, 0)) return -1;
-        swap = z; z = z1; z1 = swap;
-        scatter(outputs, values, k);
-    }
-    if (SB_AFTER_EXIT_STEPS > 0) {
-        if (call(symbeam_restart, arg, res, iw, w, z, p, 0, 0, z1, 0, 0, 0, 0, 0)) return -1;
-        swap = z; z = z1; z1 = swap;
-    }
-    for (k = SB_STEPS + 1; k <= SB_STEPS + SB_AFTER_EXIT_STEPS; ++k) {
-        t = h * (double)k;
-        if (call(symbeam_free_step_sample, arg, res, iw, w, z, &t, g_off, out_off, z1, values, 0, 0, 0, 0)) return -1;
-        swap = z; z = z1; z1 = swap;
-        scatter(outputs, values, k);
+    int o, r, s, offset = 0;
+    if (sb_stepped_values(p, sb_values, arg, res, iw, w)) return -1;
+    for (o = 0; o < SB_N_OUTPUTS; ++o) {
+        for (s = 0; s < SB_N_SAMPLES; ++s) {
+            for (r = 0; r < sb_output_rows[o]; ++r) {
+                outputs[o][r + sb_output_rows[o] * s] = sb_values[(size_t)s * SB_NV + offset + r];
+            }
+        }
+        offset += sb_output_rows[o];
     }
     return 0;
 }

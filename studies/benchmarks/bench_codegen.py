@@ -15,9 +15,12 @@ deflection history. Per traversal:
    the conversion of arguments and results);
 4. the standalone executable, timed inside one process run (--repeat N).
 
-Then a compiled 2000-speed sweep (peak deflections), the cost against modes (12 .. 96) and
-steps, code generation + compilation times for 6, 12, 24 modes, and the instruction counts
-of the generated functions. Every figure is a median of repeated batches; the machine may be
+Then a compiled 2000-speed sweep (peak deflections), the cost against modes (6 .. 96) and
+steps, build + code generation + compilation times for 6, 12, 24 modes, and the instruction
+counts of the generated functions. "stepped" is what ``symbeam.codegen.compiled_traversal``
+and ``compiled_sweep`` return for a tabulated case: a C loop (codegen_stepper.c) over the
+generated step functions; "response Function" is the same traversal as one CasADi Function
+(mapaccum), compiled: the numbers agree to rounding. Every figure is a median of repeated batches; the machine may be
 shared, so minima are printed too. Goals from issue 6 are printed beside the figures.
 
 Usage::
@@ -223,25 +226,31 @@ def main() -> None:
     evaluated = codegen.response_function(system, steps, TIP, outputs=("time", "deflection"), tabulate=False)
     print(f"tabulated vs evaluated shapes (VM): max relative difference "
           f"{rel_error(vm(p)[1], evaluated(p)[1]):.1e} (tip deflection)")
-    lib, gen_s, wall_s, cpu_s, size = compile_timed(vm, flags)
+    # what symbeam.codegen.compiled_traversal returns: the stepped loop (codegen_stepper.c) for this case
+    with tempfile.TemporaryDirectory() as cache:
+        start = time.perf_counter()
+        fast = codegen.compiled_traversal(system, steps, TIP, outputs=("time", "deflection"), cache_dir=cache)
+        fast_build = time.perf_counter() - start
+    fast_csv = codegen.compiled_traversal(system, steps, TIP)
+    lib, gen_s, wall_s, cpu_s, size = compile_timed(vm, flags)  # the response Function itself (mapaccum)
     lib_csv = codegen.compile_function(vm_csv, flags=flags)
     lib_evaluated = codegen.compile_function(evaluated, flags=flags)
-    print(f"compiled vs VM: max relative difference {rel_error(np.asarray(lib(p)[1]), reference):.1e} "
-          f"(time + deflection), "
-          f"{max(rel_error(a, b) for a, b in zip(lib_csv(p), vm_csv(p))):.1e} (CSV outputs)")
-    rows.append(("compiled, f(p) from Python", *per_call(lambda: lib(p), budget)))
-    trigger = buffered(lib, p)
-    rows.append(("compiled, f.buffer() from Python", *per_call(trigger, budget)))
-    rows.append(("compiled, shapes evaluated, f.buffer()", *per_call(buffered(lib_evaluated, p), budget)))
-    rows.append(("compiled, all CSV outputs, f(p)", *per_call(lambda: lib_csv(p), budget)))
-    trigger_csv = buffered(lib_csv, p)
-    rows.append(("compiled, all CSV outputs, f.buffer()", *per_call(trigger_csv, budget)))
+    print(f"compiled vs VM: max relative difference {rel_error(np.asarray(fast(p)[1]), reference):.1e} (stepped, "
+          f"time + deflection), {max(rel_error(a, b) for a, b in zip(fast_csv(p), vm_csv(p))):.1e} (stepped, CSV "
+          f"outputs), {rel_error(np.asarray(lib(p)[1]), reference):.1e} (response Function)")
+    rows.append(("compiled (stepped), time + deflection, f(p)", *per_call(lambda: fast(p), budget)))
+    rows.append(("compiled (stepped), time + deflection, f.buffer()", *per_call(buffered(fast, p), budget)))
+    rows.append(("compiled (stepped), all CSV outputs, f(p)", *per_call(lambda: fast_csv(p), budget)))
+    rows.append(("compiled (stepped), all CSV outputs, f.buffer()", *per_call(buffered(fast_csv, p), budget)))
+    rows.append(("compiled response Function, time + defl., f.buffer()", *per_call(buffered(lib, p), budget)))
+    rows.append(("compiled response Function, all CSV, f.buffer()", *per_call(buffered(lib_csv, p), budget)))
+    rows.append(("compiled, shapes evaluated, time + defl., f.buffer()", *per_call(buffered(lib_evaluated, p), budget)))
     with tempfile.TemporaryDirectory() as folder:
         paths = codegen.write_standalone(system, folder, steps=steps, points=TIP, flags=flags)
         out = subprocess.run([str(paths["executable"])], capture_output=True, text=True, check=True).stdout
         table = np.loadtxt(out.splitlines()[1:], delimiter=",")
         print(f"program vs VM: max relative difference {rel_error(table[:, 2], reference):.1e} (tip deflection)")
-        repeat = max(100, int(budget / 5 / max(rows[-1][2], 1e-6)))
+        repeat = max(100, int(budget / 5 / max(rows[4][2], 1e-6)))
         times = []
         for _ in range(5):
             r = subprocess.run([str(paths["executable"]), "--repeat", str(repeat), "--out", os.devnull],
@@ -259,11 +268,12 @@ def main() -> None:
         rows.append(("standalone, -DSB_NO_STEPPED (response function)", float(np.median(times)),
                      float(np.min(times))))
     base = rows[1][1]
-    print(f"{'':44s} {'median':>13s} {'min':>13s}  {'VM / this':>9s}")
+    print(f"{'':54s} {'median':>13s} {'min':>13s}  {'VM / this':>9s}")
     for name, med, low in rows:
-        print(f"{name:44s} {us(med)}    {us(low)}  {base / med:9.1f}")
+        print(f"{name:54s} {us(med)}    {us(low)}  {base / med:9.1f}")
     print("goals: compiled from Python <= 50 us, standalone <= 25 us")
-    print(f"code generation {gen_s:.2f} s + compilation {wall_s:.2f} s wall ({cpu_s:.2f} s compiler CPU), "
+    print(f"stepped library: build + code generation + compilation {fast_build:.2f} s; response Function: code "
+          f"generation {gen_s:.2f} s + compilation {wall_s:.2f} s wall ({cpu_s:.2f} s compiler CPU), "
           f"{size / 1e3:.0f} kB of C")
 
     # -- 2. a compiled 2000-speed sweep -------------------------------------------------------------
@@ -283,41 +293,54 @@ def main() -> None:
     print(f"VM estimate for the sweep: {count} x {rows[1][1] * 1e3:.2f} ms = {count * rows[1][1]:.1f} s")
 
     # -- 3. cost against modes and steps --------------------------------------------------------------
-    mode_list = [m for m in ((12, 24) if args.quick else (12, 24, 48, 96)) if m <= args.max_modes]
-    print(f"\n== cost against modes ({steps} steps), compiled f.buffer(); codegen + compile per size ==")
-    print(f"{'modes':>5s} {'median':>13s} {'min':>13s} {'codegen':>8s} {'compile':>8s} {'cc CPU':>7s} {'C kB':>6s}")
-    per_mode = {}
+    mode_list = [m for m in ((6, 12, 24) if args.quick else (6, 12, 24, 48, 96)) if m <= args.max_modes]
+    print(f"\n== cost against modes ({steps} steps), time + tip deflection, f.buffer(); build per size "
+          "(fresh cache) ==")
+    print(f"{'modes':>5s} {'stepped':>13s} {'(min)':>13s} {'build':>7s} {'response Function':>18s} {'compile':>8s}")
+    per_mode, per_mode_mx = {}, {}
     for m in mode_list:
-        f = codegen.response_function(cantilever(m), steps, TIP, outputs=("time", "deflection"))
+        s_m = cantilever(m)
+        with tempfile.TemporaryDirectory() as cache:
+            start = time.perf_counter()
+            stepped = codegen.compiled_traversal(s_m, steps, TIP, outputs=("time", "deflection"), cache_dir=cache)
+            build = time.perf_counter() - start
+        med, low = per_call(buffered(stepped, s_m.defaults), budget)
+        f = codegen.response_function(s_m, steps, TIP, outputs=("time", "deflection"))
         compiled, g, w, c, size = compile_timed(f, flags)
-        trigger = buffered(compiled, cantilever(m).defaults)
-        med, low = per_call(trigger, budget)
-        per_mode[m] = med
-        print(f"{m:5d} {us(med)}    {us(low)} {g:7.2f}s {w:7.2f}s {c:6.2f}s {size / 1e3:6.0f}", flush=True)
+        med_mx, _ = per_call(buffered(compiled, s_m.defaults), budget)
+        per_mode[m], per_mode_mx[m] = med, med_mx
+        print(f"{m:5d} {us(med)}    {us(low)} {build:6.2f}s {us(med_mx):>18s} {w:7.2f}s", flush=True)
     if 12 in per_mode and max(per_mode) > 12:
         top = max(per_mode)
-        print(f"time({top}) / time(12) = {per_mode[top] / per_mode[12]:.1f} (goal <= 10 for 96 / 12; "
+        print(f"time({top}) / time(12) = {per_mode[top] / per_mode[12]:.1f} stepped, "
+              f"{per_mode_mx[top] / per_mode_mx[12]:.1f} response Function (goal <= 10 for 96 / 12; "
               f"linear would be {top / 12:.0f})")
-    print(f"\n== cost against steps ({modes} modes), compiled f.buffer() ==")
+    print(f"\n== cost against steps ({modes} modes), stepped, time + tip deflection, f.buffer() ==")
     step_list = (250, 500, 1000) if args.quick else (250, 500, 1000, 2000)
-    per_step = {}
     for n in step_list:
-        f = codegen.response_function(system, n, TIP, outputs=("time", "deflection"))
-        compiled = codegen.compile_function(f, flags=flags)
-        trigger = buffered(compiled, p)
-        med, low = per_call(trigger, budget)
-        per_step[n] = med
+        f = codegen.compiled_traversal(system, n, TIP, outputs=("time", "deflection"))
+        med, low = per_call(buffered(f, p), budget)
         print(f"{n:5d} steps {us(med)} median {us(low)} min  ({med / n * 1e9:.0f} ns per step)", flush=True)
 
     # -- 4. code generation + compilation for 6, 12, 24 modes ---------------------------------------
-    print("\n== code generation + compilation (fresh cache), response (time + deflection), 500 steps ==")
+    print("\n== build + code generation + compilation (fresh cache), 500 steps ==")
     for m in (6, 12, 24):
+        times = {}
+        for kind in ("traversal", "sweep"):
+            with tempfile.TemporaryDirectory() as cache:
+                start = time.perf_counter()
+                if kind == "traversal":
+                    codegen.compiled_traversal(cantilever(m), steps, TIP, cache_dir=cache)
+                else:
+                    codegen.compiled_sweep(cantilever(m), steps, TIP, 2000, cache_dir=cache)
+                times[kind] = time.perf_counter() - start
         start = time.perf_counter()
         f = codegen.response_function(cantilever(m), steps, TIP, outputs=("time", "deflection"))
         built = time.perf_counter() - start
         _, g, w, c, size = compile_timed(f, flags)
-        print(f"{m:3d} modes: build {built:.2f} s, codegen {g:.2f} s, compile {w:.2f} s wall ({c:.2f} s CPU), "
-              f"total {built + g + w:.2f} s; goal < 2 s", flush=True)
+        print(f"{m:3d} modes: stepped traversal {times['traversal']:.2f} s, stepped 2000-speed sweep "
+              f"{times['sweep']:.2f} s; response Function {built + g + w:.2f} s (build {built:.2f}, codegen {g:.2f}, "
+              f"compile {w:.2f} s); goal < 2 s", flush=True)
 
     # -- 5. what the generated code is made of --------------------------------------------------------
     print(f"\n== instructions of the generated functions ({modes} modes, {steps} steps) ==")

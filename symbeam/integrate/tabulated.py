@@ -411,7 +411,8 @@ def tabulated_axle_outputs(system: System, steps: int, after_exit_steps: int = 0
 
 #: names of the stepper Functions, in the order :func:`stepper_functions` returns them
 STEPPER_FUNCTIONS = ("symbeam_start", "symbeam_sample", "symbeam_step_sample", "symbeam_restart",
-                     "symbeam_free_step_sample")
+                     "symbeam_free_step_sample", "symbeam_point_shapes", "symbeam_step_deflection",
+                     "symbeam_free_step_deflection")
 
 
 def stepper_functions(system: System, steps: int, points, *, beta: float = 0.25, gamma: float = 0.5,
@@ -431,7 +432,11 @@ def stepper_functions(system: System, steps: int, points, *, beta: float = 0.25,
       step (1 .. N, column k of the table) and its sample in one call;
     - ``symbeam_restart``: (z, p) -> z with q'' = a(T+), every axle off the beam;
     - ``symbeam_free_step_sample``: (z, t, g_off, g_out_off) -> (z1, outputs), the
-      free-vibration steps after the exit.
+      free-vibration steps after the exit;
+    - ``symbeam_point_shapes``: p -> Phi (points x n), the deflection at the points is Phi q;
+      ``symbeam_step_deflection``: (z, column, g_on, Phi) -> (z1, Phi q1) and
+      ``symbeam_free_step_deflection``: (z, g_off, Phi) -> (z1, Phi q1), for loops that need
+      the deflection only (peaks over a sweep).
 
     The table itself is :func:`shape_table` (stacked per axle), t = k h.
     """
@@ -446,7 +451,8 @@ def stepper_functions(system: System, steps: int, points, *, beta: float = 0.25,
     t = ca.SX.sym("t")
     h = ca.substitute(_constant_speed_time(system)(p_s) / steps, system.p, p_s)
     guard = ca.if_else(p_s[system.parameter_names.index("acceleration")] == 0, 1, np.nan)
-    z0 = ca.vertcat(ca.SX.zeros(2 * n), parts.init(p_s, ca.DM(parts.table[:, 0]))) * guard
+    # d0 = v0 = guard - 1 (0, or NaN): SX would fold 0 * guard to 0
+    z0 = ca.vertcat(ca.repmat(guard - 1, 2 * n, 1), parts.init(p_s, ca.DM(parts.table[:, 0])) * guard)
     g_on_fn, unit_on = parts.on_unit
     g_off_fn, unit_off = parts.off_unit
     q, qd, qdd = z[:n], z[n:2 * n], z[2 * n:]
@@ -477,6 +483,8 @@ def stepper_functions(system: System, steps: int, points, *, beta: float = 0.25,
     off_sample = ca.Function("off_sample", [z, t, off_g], [off_values])
     z_on = unit_on(z, column, g_on)
     z_off = unit_off(z, 0, g_off)
+    shapes = ca.densify(ca.jacobian(beam_rows[0], q))  # deflection = Phi q: Phi depends on p only
+    phi = ca.SX.sym("phi", len(points), n)
     functions = {
         "symbeam_start": start,
         "symbeam_sample": ca.Function("symbeam_sample", [z, column, t, on_g], [on_values],
@@ -488,5 +496,12 @@ def stepper_functions(system: System, steps: int, points, *, beta: float = 0.25,
         "symbeam_free_step_sample": ca.Function("symbeam_free_step_sample", [z, t, g_off, off_g],
                                                 [z_off, off_sample(z_off, t, off_g)],
                                                 ["z", "t", "g_off", "g_out_off"], ["z1", "values"]),
+        "symbeam_point_shapes": ca.Function("symbeam_point_shapes", [p_s], [shapes], ["p"], ["phi"]),
+        "symbeam_step_deflection": ca.Function("symbeam_step_deflection", [z, column, g_on, phi],
+                                               [z_on, phi @ z_on[:n]], ["z", "column", "g_on", "phi"],
+                                               ["z1", "deflection"]),
+        "symbeam_free_step_deflection": ca.Function("symbeam_free_step_deflection", [z, g_off, phi],
+                                                    [z_off, phi @ z_off[:n]], ["z", "g_off", "phi"],
+                                                    ["z1", "deflection"]),
     }
     return {name: functions[name] for name in STEPPER_FUNCTIONS}

@@ -90,7 +90,7 @@ def test_library_and_program_equal_the_virtual_machine(tmp_path, supports, vehic
 
 
 @needs_compiler
-@pytest.mark.parametrize("vehicle", ["full", "sprung-hertz", "two-mass"])
+@pytest.mark.parametrize("vehicle", ["full", "sprung-hertz", "two-mass", "pair"])
 def test_the_stepped_program_equals_the_library_with_free_vibration(tmp_path, vehicle):
     """A tabulated program rolls the generated step itself (codegen_main.c, SB_STEPPED): every sample,
     free vibration after the exit included, equals the library's response function."""
@@ -98,7 +98,9 @@ def test_the_stepped_program_equals_the_library_with_free_vibration(tmp_path, ve
     axle = {"full": VEHICLES["full"],
             "sprung-hertz": SprungWheel(2629.0, "hertz", hertz_coefficient=1e11, separation=True),
             "two-mass": TwoMassVehicle(wheel_mass=500.0, body_mass=2000.0, suspension_stiffness=5e5,
-                                       suspension_damping=1e4)}[vehicle]
+                                       suspension_damping=1e4),
+            # two axles at the same point (a table each), one without inertia (no CSV columns of its own)
+            "pair": [MovingMass(1500.0, "full"), MovingForce(8000.0)]}[vehicle]
     # the full moving mass leaves a free end, where q'' jumps: the program must restart from a(T+)
     beam = Beam(**CANTILEVER, supports="fixed-free" if vehicle == "full" else "pinned-pinned")
     system = build_system(beam, axle, Motion(50.8, after_exit=0.02), modes=2)
@@ -117,6 +119,49 @@ def test_the_stepped_program_equals_the_library_with_free_vibration(tmp_path, ve
     assert [c[0] for c in columns] == header
     for j, (name, output, row) in enumerate(columns):
         assert_close(table[:, j], expected[output][row], f"{vehicle} program {name}")
+
+
+@needs_compiler
+def test_the_stepped_library_equals_the_response_function(tmp_path):
+    """compiled_traversal and compiled_sweep of a tabulated case load the stepped loop (codegen_stepper.c):
+    the same outputs as the virtual machine's response and sweep Functions, also through f.buffer()
+    (whose argument and result pointers must survive the call), NaN at a non-zero acceleration."""
+    beam = Beam(**CANTILEVER, supports="fixed-free")
+    system = build_system(beam, VEHICLES["full"], Motion(50.8, after_exit=0.02), modes=2)
+    points = (3.81, 7.62)
+    fast = codegen.compiled_traversal(system, STEPS, points, cache_dir=tmp_path, flags=FLAGS)
+    assert fast.name() == "symbeam_fast_response"
+    vm = codegen.response_function(system, STEPS, points)
+    assert fast.name_out() == vm.name_out()
+    p = system.parameters(speed=31.0, mass=2000.0)
+    for name, a, b in zip(vm.name_out(), fast(p), vm(p)):
+        assert_close(a, b, f"fast {name}")
+    buffer, trigger = fast.buffer()
+    args = np.array(p)
+    results = [np.zeros(fast.nnz_out(i)) for i in range(fast.n_out())]
+    buffer.set_arg(0, memoryview(args))
+    for i, r in enumerate(results):
+        buffer.set_res(i, memoryview(r))
+    trigger()
+    trigger()
+    for i, (name, b) in enumerate(zip(vm.name_out(), vm(p))):
+        assert_close(results[i].reshape(np.asarray(b).shape, order="F"), b, f"fast {name} through f.buffer()")
+    picked = codegen.compiled_traversal(system, STEPS, points, outputs=("deflection", "time"), cache_dir=tmp_path,
+                                        flags=FLAGS)
+    assert picked.name_out() == ["deflection", "time"]
+    assert_close(picked(p)[0], vm(p)[2], "picked deflection")
+    assert np.all(np.isnan(np.asarray(fast(system.parameters(acceleration=-1.0))[2])))
+
+    speeds = [12.0, 31.0, 50.8]
+    columns = np.column_stack([system.parameters(speed=c) for c in speeds])
+    sweep = codegen.compiled_sweep(system, STEPS, points, len(speeds), cache_dir=tmp_path, flags=FLAGS)
+    assert sweep.name() == "symbeam_fast_sweep"
+    for a, b in zip(sweep(columns), codegen.sweep_function(system, STEPS, points, len(speeds))(columns)):
+        assert_close(a, b, "fast sweep extremes")
+    bad = columns.copy()
+    bad[system.parameter_names.index("acceleration"), 1] = -1.0
+    low, _ = (np.asarray(v) for v in sweep(bad))
+    assert np.all(np.isnan(low[:, 1])) and np.all(np.isfinite(low[:, [0, 2]]))
 
 
 def codegen_label(x: float) -> str:
@@ -405,6 +450,7 @@ def test_cli_codegen_refuses_sundials(tmp_path, capsys):
 def test_codegen_main_source_is_packaged():
     from importlib.resources import files
     assert "int main(" in files("symbeam").joinpath("codegen_main.c").read_text()
+    assert "int sb_stepped_values(" in files("symbeam").joinpath("codegen_stepper.c").read_text()
 
 
 def test_a_given_traversal_is_wrapped_and_checked():

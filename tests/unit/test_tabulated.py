@@ -192,3 +192,17 @@ def test_tabulated_sweep_peaks_equal_the_evaluated_ones(vehicle):
     sweep(system, [12.0, 140.0], (3.81, 6.0), **options)  # sweep() picks the tabulated Function at constant speed
     solve = default_solve(system)
     assert ("sweep", (3.81, 6.0), 150, 60, 0.25, 0.5, solve, True, True) in system._functions
+
+
+def test_coincident_axles_and_damping():
+    """Two axles at offset 0 (one table per axle) on a damped beam: still the evaluated traversal."""
+    beam = Beam(**CANTILEVER, supports="pinned-pinned", damping_ratio=0.03)
+    system = build_system(beam, [MovingMass(1500.0, "full"), MovingForce(8000.0)], Motion(40.0, after_exit=0.02),
+                          modes=4)
+    assert tabulation_problem(system) is None
+    p = system.parameters(speed=55.0, damping_ratio=0.05)
+    expected = newmark_function(system, 150, after_exit_steps=20)(p)
+    for layout in ("split", "step"):
+        for name, a, b in zip(("time", "q", "qd", "qdd"),
+                              tabulated_newmark_function(system, 150, after_exit_steps=20, layout=layout)(p), expected):
+            assert_close(a, b, f"two axles, {layout}: {name}")

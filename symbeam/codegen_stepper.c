@@ -1,0 +1,203 @@
+/*
+ * symbeam stepped traversal: a loop over CasADi-generated step functions, without the copies
+ * CasADi's mapaccum makes between its calls.
+ *
+ * For a traversal whose mode shapes at the wheel are tabulated (symbeam.integrate.tabulated),
+ * symbeam generates the pieces of the loop (symbeam_start, symbeam_sample, symbeam_step_sample,
+ * symbeam_restart, symbeam_free_step_sample, symbeam_point_shapes, symbeam_step_deflection,
+ * symbeam_free_step_deflection; see stepper_functions) and the header SB_STEPPER_HEADER with the
+ * sizes and the shape table. This file rolls them. It performs the floating-point operations of
+ * the generated symbeam_response (the same step units and constants), so the two agree to
+ * rounding; it exports
+ *
+ *   sb_stepped_values(p, values, ...)   every sample's outputs (the rows of symbeam_response)
+ *   symbeam_fast_response               CasADi's C API, the signature (names, shapes) of symbeam_response
+ *   symbeam_fast_sweep                  CasADi's C API: P (parameters x SB_SWEEP_COUNT) ->
+ *                                       (deflection_min, deflection_max), points x SB_SWEEP_COUNT
+ *
+ * The last two can be loaded from Python with casadi.external. Only the C standard library.
+ */
+#include <math.h>
+#include <string.h>
+
+#ifndef SB_STEPPER_HEADER
+#define SB_STEPPER_HEADER "traversal_stepper.h"
+#endif
+#include SB_STEPPER_HEADER
+
+typedef int (*sb_function)(const casadi_real **, casadi_real **, casadi_int *, casadi_real *, int);
+
+/* Call a generated function with up to five inputs and six outputs. */
+static int call(sb_function f, const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w,
+                const casadi_real *a0, const casadi_real *a1, const casadi_real *a2, const casadi_real *a3,
+                const casadi_real *a4, casadi_real *r0, casadi_real *r1, casadi_real *r2, casadi_real *r3,
+                casadi_real *r4, casadi_real *r5) {
+    arg[0] = a0; arg[1] = a1; arg[2] = a2; arg[3] = a3; arg[4] = a4;
+    res[0] = r0; res[1] = r1; res[2] = r2; res[3] = r3; res[4] = r4; res[5] = r5;
+    return f(arg, res, iw, w, 0);
+}
+
+#if SB_WITH_RESPONSE
+/* Every sample's outputs into values (SB_N_SAMPLES rows of SB_NV: the rows of symbeam_response's
+   outputs, in order). arg, res, iw, w: at least SB_STEP_SZ_ARG, _RES, _IW, _W long. 0 on success. */
+int sb_stepped_values(const double *p, double *values, const casadi_real **arg, casadi_real **res,
+                      casadi_int *iw, casadi_real *w) {
+    double buffers[2][SB_NZ], h, g_on[SB_NG_ON + 1], g_off[SB_NG_OFF + 1], out_on[SB_NGO_ON + 1],
+        out_off[SB_NGO_OFF + 1], t;
+    double *z = buffers[0], *z1 = buffers[1], *swap;
+    int k;
+    if (call(symbeam_start, arg, res, iw, w, p, 0, 0, 0, 0, z, &h, g_on, g_off, out_on, out_off)) return -1;
+    t = 0.0;
+    if (call(symbeam_sample, arg, res, iw, w, z, sb_table, &t, out_on, 0, values, 0, 0, 0, 0, 0)) return -1;
+    for (k = 1; k <= SB_STEPS; ++k) {
+        t = h * (double)k;
+        if (call(symbeam_step_sample, arg, res, iw, w, z, sb_table + (size_t)k * SB_NCOL, &t, g_on, out_on, z1,
+                 values + (size_t)k * SB_NV, 0, 0, 0, 0)) return -1;
+        swap = z; z = z1; z1 = swap;
+    }
+    if (SB_AFTER_EXIT_STEPS > 0) {
+        if (call(symbeam_restart, arg, res, iw, w, z, p, 0, 0, 0, z1, 0, 0, 0, 0, 0)) return -1;
+        swap = z; z = z1; z1 = swap;
+    }
+    for (k = SB_STEPS + 1; k <= SB_STEPS + SB_AFTER_EXIT_STEPS; ++k) {
+        t = h * (double)k;
+        if (call(symbeam_free_step_sample, arg, res, iw, w, z, &t, g_off, out_off, 0, z1,
+                 values + (size_t)k * SB_NV, 0, 0, 0, 0)) return -1;
+        swap = z; z = z1; z1 = swap;
+    }
+    return 0;
+}
+#endif
+
+#if SB_SWEEP_COUNT > 0
+/* The extreme deflections at the points over every sample, without the other outputs. */
+static int stepped_peaks(const double *p, double *low, double *high, const casadi_real **arg, casadi_real **res,
+                         casadi_int *iw, casadi_real *w) {
+    double buffers[2][SB_NZ], h, g_on[SB_NG_ON + 1], g_off[SB_NG_OFF + 1], out_on[SB_NGO_ON + 1],
+        out_off[SB_NGO_OFF + 1], phi[SB_N_POINTS * SB_NZ / 3 + 1], v[SB_N_POINTS];
+    double *z = buffers[0], *z1 = buffers[1], *swap;
+    int k, j;
+    if (call(symbeam_start, arg, res, iw, w, p, 0, 0, 0, 0, z, &h, g_on, g_off, out_on, out_off)) return -1;
+    if (call(symbeam_point_shapes, arg, res, iw, w, p, 0, 0, 0, 0, phi, 0, 0, 0, 0, 0)) return -1;
+    for (j = 0; j < SB_N_POINTS; ++j) low[j] = high[j] = 0.0; /* sample 0: q = 0 (or NaN, see below) */
+    for (j = 0; j < SB_N_POINTS; ++j) {
+        if (z[0] != z[0]) low[j] = high[j] = z[0]; /* the start's NaN guard (acceleration != 0) */
+    }
+    for (k = 1; k <= SB_STEPS + SB_AFTER_EXIT_STEPS; ++k) {
+        if (k == SB_STEPS + 1) {
+            if (call(symbeam_restart, arg, res, iw, w, z, p, 0, 0, 0, z1, 0, 0, 0, 0, 0)) return -1;
+            swap = z; z = z1; z1 = swap;
+        }
+        if (k <= SB_STEPS) {
+            if (call(symbeam_step_deflection, arg, res, iw, w, z, sb_table + (size_t)k * SB_NCOL, g_on, phi, 0,
+                     z1, v, 0, 0, 0, 0)) return -1;
+        } else {
+            if (call(symbeam_free_step_deflection, arg, res, iw, w, z, g_off, phi, 0, 0, z1, v, 0, 0, 0, 0))
+                return -1;
+        }
+        swap = z; z = z1; z1 = swap;
+        for (j = 0; j < SB_N_POINTS; ++j) {
+            /* fmin/fmax as CasADi's mmin/mmax: a NaN operand is dropped, so propagate it by hand */
+            if (v[j] != v[j] || low[j] != low[j]) {
+                low[j] = high[j] = NAN;
+            } else {
+                if (v[j] < low[j]) low[j] = v[j];
+                if (v[j] > high[j]) high[j] = v[j];
+            }
+        }
+    }
+    return 0;
+}
+
+#endif
+
+/* -- CasADi's C API -------------------------------------------------------------------------------- */
+#if SB_WITH_RESPONSE
+#define SB_FAST_W (SB_STEP_SZ_W + (casadi_int)SB_N_SAMPLES * SB_NV)
+
+CASADI_SYMBOL_EXPORT int symbeam_fast_response(const casadi_real **arg, casadi_real **res, casadi_int *iw,
+                                               casadi_real *w, int mem) {
+    const double *p = arg[0];
+    casadi_real *outputs[SB_N_OUTPUTS];
+    double *values = w + SB_STEP_SZ_W;
+    int o, r, s, offset = 0;
+    (void)mem;
+    for (o = 0; o < SB_N_OUTPUTS; ++o) outputs[o] = res[o];
+    /* the caller's arg[0] and res[0 .. n_out) stay as they are (a casadi buffer reuses them): scratch after */
+    if (sb_stepped_values(p, values, arg + 1, res + SB_N_OUTPUTS, iw, w)) return 1;
+    for (o = 0; o < SB_N_OUTPUTS; ++o) {
+        int rows = sb_stepper_output_rows[o];
+        if (outputs[o]) {
+            for (s = 0; s < SB_N_SAMPLES; ++s) {
+                for (r = 0; r < rows; ++r) outputs[o][r + rows * s] = values[(size_t)s * SB_NV + offset + r];
+            }
+        }
+        offset += rows;
+    }
+    return 0;
+}
+
+CASADI_SYMBOL_EXPORT casadi_int symbeam_fast_response_n_in(void) { return 1; }
+CASADI_SYMBOL_EXPORT casadi_int symbeam_fast_response_n_out(void) { return SB_N_OUTPUTS; }
+CASADI_SYMBOL_EXPORT const char *symbeam_fast_response_name_in(casadi_int i) { return i == 0 ? "p" : 0; }
+CASADI_SYMBOL_EXPORT const char *symbeam_fast_response_name_out(casadi_int i) {
+    return i >= 0 && i < SB_N_OUTPUTS ? sb_fast_out_names[i] : 0;
+}
+CASADI_SYMBOL_EXPORT const casadi_int *symbeam_fast_response_sparsity_in(casadi_int i) {
+    return i == 0 ? sb_fast_in : 0;
+}
+CASADI_SYMBOL_EXPORT const casadi_int *symbeam_fast_response_sparsity_out(casadi_int i) {
+    return i >= 0 && i < SB_N_OUTPUTS ? sb_fast_out[i] : 0;
+}
+CASADI_SYMBOL_EXPORT int symbeam_fast_response_work(casadi_int *sz_arg, casadi_int *sz_res, casadi_int *sz_iw,
+                                                    casadi_int *sz_w) {
+    if (sz_arg) *sz_arg = 1 + SB_STEP_SZ_ARG;
+    if (sz_res) *sz_res = SB_N_OUTPUTS + SB_STEP_SZ_RES;
+    if (sz_iw) *sz_iw = SB_STEP_SZ_IW;
+    if (sz_w) *sz_w = SB_FAST_W;
+    return 0;
+}
+#endif
+
+#if SB_SWEEP_COUNT > 0
+static const casadi_int sb_sweep_in[3] = {SB_N_PARAMETERS, SB_SWEEP_COUNT, 1};
+static const casadi_int sb_sweep_out[3] = {SB_N_POINTS, SB_SWEEP_COUNT, 1};
+
+CASADI_SYMBOL_EXPORT int symbeam_fast_sweep(const casadi_real **arg, casadi_real **res, casadi_int *iw,
+                                            casadi_real *w, int mem) {
+    const double *columns = arg[0];
+    casadi_real *low = res[0], *high = res[1];
+    double lo[SB_N_POINTS], hi[SB_N_POINTS];
+    int c, j;
+    (void)mem;
+    for (c = 0; c < SB_SWEEP_COUNT; ++c) {
+        if (stepped_peaks(columns + (size_t)c * SB_N_PARAMETERS, lo, hi, arg + 1, res + 2, iw, w)) return 1;
+        for (j = 0; j < SB_N_POINTS; ++j) {
+            if (low) low[(size_t)c * SB_N_POINTS + j] = lo[j];
+            if (high) high[(size_t)c * SB_N_POINTS + j] = hi[j];
+        }
+    }
+    return 0;
+}
+
+CASADI_SYMBOL_EXPORT casadi_int symbeam_fast_sweep_n_in(void) { return 1; }
+CASADI_SYMBOL_EXPORT casadi_int symbeam_fast_sweep_n_out(void) { return 2; }
+CASADI_SYMBOL_EXPORT const char *symbeam_fast_sweep_name_in(casadi_int i) { return i == 0 ? "p" : 0; }
+CASADI_SYMBOL_EXPORT const char *symbeam_fast_sweep_name_out(casadi_int i) {
+    return i == 0 ? "deflection_min" : i == 1 ? "deflection_max" : 0;
+}
+CASADI_SYMBOL_EXPORT const casadi_int *symbeam_fast_sweep_sparsity_in(casadi_int i) {
+    return i == 0 ? sb_sweep_in : 0;
+}
+CASADI_SYMBOL_EXPORT const casadi_int *symbeam_fast_sweep_sparsity_out(casadi_int i) {
+    return i < 2 ? sb_sweep_out : 0;
+}
+CASADI_SYMBOL_EXPORT int symbeam_fast_sweep_work(casadi_int *sz_arg, casadi_int *sz_res, casadi_int *sz_iw,
+                                                 casadi_int *sz_w) {
+    if (sz_arg) *sz_arg = 1 + SB_STEP_SZ_ARG;
+    if (sz_res) *sz_res = 2 + SB_STEP_SZ_RES;
+    if (sz_iw) *sz_iw = SB_STEP_SZ_IW;
+    if (sz_w) *sz_w = SB_STEP_SZ_W;
+    return 0;
+}
+#endif
