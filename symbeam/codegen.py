@@ -13,6 +13,14 @@ CasADi's :class:`casadi.CodeGenerator` writes C; the system C compiler builds a 
 library, cached on disk and loaded back with :func:`casadi.external`. The same C, compiled
 with ``codegen_main.c``, is a standalone program that reads parameters and writes CSV.
 
+At constant speed (a single axle, or axles at one point, on the analytic modes, no track
+irregularity) the traversal tabulates the mode shapes at the wheel
+(:mod:`symbeam.integrate.tabulated`, ``tabulate="auto"``), and the program,
+:func:`compiled_traversal` and :func:`compiled_sweep` roll its generated step functions in
+a C loop of their own (``codegen_stepper.c``, :func:`fast_functions`) rather than through
+CasADi's ``mapaccum``: the same operations without the copies between calls. Such code
+needs ``acceleration = 0`` (NaN otherwise; the program refuses other values).
+
 Limits
 ------
 - Only the Newmark integrator can be generated: IDAS and CVODES (SUNDIALS) are adaptive C

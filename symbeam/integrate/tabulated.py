@@ -51,7 +51,6 @@ from ..basis import Basis, BeamSymbols
 from ..errors import InputError
 from ..system import System, build_system
 from .newmark import (
-    LAYOUTS,
     SPLIT_LIMIT,
     _acceleration,
     _check,
@@ -64,7 +63,7 @@ from .newmark import (
 )
 
 __all__ = ["tabulation_problem", "check_tabulable", "shape_table", "tabulated_systems",
-           "tabulated_newmark_function", "tabulated_axle_outputs"]
+           "tabulated_newmark_function", "tabulated_axle_outputs", "stepper_functions", "STEPPER_FUNCTIONS"]
 
 
 def tabulation_problem(system: System) -> str | None:
@@ -256,8 +255,6 @@ def tabulated_newmark_function(system: System, steps: int = 500, *, after_exit_s
     if solve == "auto":
         solve = default_solve(system)
     _check(steps, after_exit_steps, beta, gamma, solve, layout)
-    if layout not in LAYOUTS:  # pragma: no cover - _check raises first
-        raise InputError("layout", layout, "one of " + ", ".join(LAYOUTS))
     key = ("tabulated", steps, after_exit_steps, float(beta), float(gamma), solve, layout)
     if system.nonlinear:
         from . import structured
