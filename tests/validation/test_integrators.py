@@ -257,3 +257,34 @@ def test_finite_elements_restart_at_nodes():
     v = {m: sb.simulate(system, method=m, steps=100, rtol=1e-9, atol=1e-13).deflection(LENGTH)
          for m in ("idas", "cvodes")}
     assert _relative(v["cvodes"], v["idas"]) < 2e-8
+
+
+def test_simulate_refuses_an_unstable_newmark_scheme():
+    """beta = 1/6 (linear acceleration) is stable only for h omega_max <= 2 sqrt(3); simulate refuses more.
+
+    The 6-mode cantilever's omega_6 = 2334.3 rad/s (checked against the closed form below): over
+    T = 0.15 s the limit needs >= ceil(omega_6 T / 3.464) = 102 steps. 101 steps are refused, 102
+    run and stay bounded (below 1 m; an unstable run grows without bound), and gamma < 1/2 is
+    refused.
+    """
+    from symbeam.basis.modal import characteristic_roots
+    from symbeam.integrate import highest_frequency
+    system = sb.build_system(sb.Beam(7.62, 2.07e11, 4.58e-5, 46.0, "fixed-free"), sb.MovingMass(2629.0, "full"),
+                             sb.Motion(50.8), modes=6)
+    simulate = sb.simulate
+    p = system.defaults
+    omega, relation = highest_frequency(system, p)
+    beta6 = float(characteristic_roots("fixed-free", 6)[-1])
+    assert relation == "=" and omega == pytest.approx(beta6**2 / 7.62**2 * math.sqrt(2.07e11 * 4.58e-5 / 46.0),
+                                                      rel=1e-14)
+    fewest = math.ceil(omega * (7.62 / 50.8) / (2 * math.sqrt(3)))
+    with pytest.raises(InputError, match=f"an integer >= {fewest} for beta = 0.166667") as info:
+        simulate(system, steps=fewest - 1, beta=1 / 6)
+    assert info.value.field == "solver.steps"
+    response = simulate(system, steps=fewest, beta=1 / 6)
+    assert np.all(np.isfinite(response.q)) and np.max(np.abs(response.deflection(7.62))) < 1.0
+    # a stiffer beam in p raises omega_max: the check uses the parameters, not the case's values
+    with pytest.raises(InputError, match="solver.steps"):
+        simulate(system, steps=fewest, beta=1 / 6, params=system.parameters(youngs_modulus=4e11))
+    with pytest.raises(InputError, match="solver.gamma"):
+        simulate(system, steps=500, gamma=0.45)
