@@ -10,11 +10,10 @@
  * ranges, output columns) comes from the generated header SB_CASE_HEADER, so this file
  * is the same for every case. No Python at run time; only the C standard library.
  *
- * When the header defines SB_STEPPED (a traversal whose mode shapes at the wheel are
- * tabulated, symbeam.integrate.tabulated), the program rolls the generated step itself
- * (sb_stepped_values in codegen_stepper.c, linked in): the generated symbeam_start,
- * symbeam_step_sample, ... functions perform the operations of the library's response
- * function, without the copies CasADi's mapaccum makes between its calls.
+ * For a traversal whose mode shapes at the wheel are tabulated (symbeam.integrate.tabulated),
+ * the header maps SB_EVAL to symbeam_fast_response (codegen_stepper.c, linked in), which rolls
+ * the generated step functions itself: the operations of the library's response function,
+ * without the copies CasADi's mapaccum makes between its calls (-DSB_NO_STEPPED: the latter).
  *
  * Exit status: 0 success, 2 bad input (unknown parameter, bad number, value out of
  * range), 3 evaluation failure (non-finite response), 1 anything else (out of memory,
@@ -192,25 +191,6 @@ static int check_parameters(const double *p) {
     return 0;
 }
 
-#ifdef SB_STEPPED
-/* The traversal rolled by codegen_stepper.c (sb_stepped_values), its samples scattered into the outputs. */
-static double sb_values[(size_t)SB_N_SAMPLES * SB_NV];
-
-static int stepped(const double *p, double *const *outputs, const casadi_real **arg, casadi_real **res,
-                   casadi_int *iw, casadi_real *w) {
-    int o, r, s, offset = 0;
-    if (sb_stepped_values(p, sb_values, arg, res, iw, w)) return -1;
-    for (o = 0; o < SB_N_OUTPUTS; ++o) {
-        for (s = 0; s < SB_N_SAMPLES; ++s) {
-            for (r = 0; r < sb_output_rows[o]; ++r) {
-                outputs[o][r + sb_output_rows[o] * s] = sb_values[(size_t)s * SB_NV + offset + r];
-            }
-        }
-        offset += sb_output_rows[o];
-    }
-    return 0;
-}
-#endif
 
 static double seconds(void) {
     struct timespec ts;
@@ -278,12 +258,6 @@ int main(int argc, char **argv) {
     if (check_parameters(p) != 0) return 2;
 
     SB_WORK(&sz_arg, &sz_res, &sz_iw, &sz_w);
-#ifdef SB_STEPPED
-    if (sz_arg < SB_STEP_SZ_ARG) sz_arg = SB_STEP_SZ_ARG;
-    if (sz_res < SB_STEP_SZ_RES) sz_res = SB_STEP_SZ_RES;
-    if (sz_iw < SB_STEP_SZ_IW) sz_iw = SB_STEP_SZ_IW;
-    if (sz_w < SB_STEP_SZ_W) sz_w = SB_STEP_SZ_W;
-#endif
     arg = calloc((size_t)(sz_arg > 0 ? sz_arg : 1), sizeof *arg);
     res = calloc((size_t)(sz_res > 0 ? sz_res : 1), sizeof *res);
     iw = calloc((size_t)(sz_iw > 0 ? sz_iw : 1), sizeof *iw);
@@ -304,19 +278,14 @@ int main(int argc, char **argv) {
 
     SB_INCREF();
     mem = SB_CHECKOUT();
-#ifdef SB_STEPPED
-#define SB_EVALUATE() stepped(p, outputs, arg, res, iw, w)
-#else
-#define SB_EVALUATE() SB_EVAL(arg, res, iw, w, mem)
-#endif
-    if (SB_EVALUATE() != 0) {
+    if (SB_EVAL(arg, res, iw, w, mem) != 0) {
         fprintf(stderr, "%s: solver error: the generated function returned a failure\n", SB_PROGRAM);
         status = 3;
     }
     if (status == 0 && repeat > 0) {
         double start = seconds(), elapsed;
         for (r = 0; r < repeat; ++r) {
-            if (SB_EVALUATE() != 0) {
+            if (SB_EVAL(arg, res, iw, w, mem) != 0) {
                 status = 3;
                 break;
             }
