@@ -125,12 +125,16 @@ def _check_flags(flags) -> tuple[str, ...]:
     return tuple(flags)
 
 
+def _compiler_error(command: list[str], status: int, stdout: str, stderr: str) -> SolverError:
+    """The error of a failed compiler command: the command and the last 20 lines it printed."""
+    tail = (stderr or stdout).strip().splitlines()[-20:]
+    return SolverError("C compiler", f"`{shlex.join(command)}` failed: " + "\n".join(tail), status=str(status))
+
+
 def _run(command: list[str], cwd: Path) -> None:
     result = subprocess.run(command, cwd=cwd, capture_output=True, text=True)
     if result.returncode != 0:
-        tail = (result.stderr or result.stdout).strip().splitlines()[-20:]
-        raise SolverError("C compiler", f"`{shlex.join(command)}` failed: " + "\n".join(tail),
-                          status=str(result.returncode))
+        raise _compiler_error(command, result.returncode, result.stdout, result.stderr)
 
 
 def _generate(functions: Sequence[ca.Function], directory: Path, basename: str) -> tuple[Path, Path]:
@@ -260,9 +264,7 @@ def _compile_objects(units: Sequence[tuple[str, Sequence[str]]], compiler: str, 
     def finish(command, process):
         out, err = process.communicate()
         if process.returncode != 0:
-            tail = (err or out).strip().splitlines()[-20:]
-            raise SolverError("C compiler", f"`{shlex.join(command)}` failed: " + "\n".join(tail),
-                              status=str(process.returncode))
+            raise _compiler_error(command, process.returncode, out, err)
 
     try:
         for source, flags in units:
