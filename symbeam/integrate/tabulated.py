@@ -207,10 +207,40 @@ def _constant_speed_time(system: System) -> ca.Function:
     return system._cached("constant_speed_exit_time", build)
 
 
-def _guard(system: System, p: ca.MX) -> ca.MX:
-    """1 if the acceleration in p is 0, else NaN (the tabulated traversal holds for constant speed only)."""
-    acceleration = p[system.parameter_names.index("acceleration")]
-    return ca.if_else(acceleration == 0, 1, np.nan)
+def _initial_state(system: System, parts: _Parts, p):
+    """z0 = [d0; v0; a0] (p SX or MX): d0 = v0 = 0, NaN throughout unless the acceleration in p is 0.
+
+    The tabulated traversal holds for constant speed only. d0 = v0 = guard - 1 (0, or NaN),
+    since SX would fold 0 * guard to 0.
+    """
+    guard = ca.if_else(p[system.parameter_names.index("acceleration")] == 0, 1, np.nan)
+    a0 = parts.init(p, ca.DM(parts.table[:, 0]))
+    return ca.vertcat(ca.repmat(guard - 1, 2 * system.n_dof, 1), a0 * guard)
+
+
+def _split_parameters(values: ca.SX, p: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX]:
+    """(values, g, g_values): ``values`` with each maximal subexpression of ``p`` alone replaced by a symbol of g.
+
+    g_values are those subexpressions: computed once, they save their operations at each step
+    or sample that uses ``values``.
+    """
+    values, symbols, parts = ca.extract_parametric(values, p, {"extract_trivial": True})
+    g = ca.vertcat(*symbols) if symbols else ca.SX(0, 1)
+    return values, g, ca.densify(ca.vertcat(*parts)) if parts else ca.SX(0, 1)
+
+
+def _axle_rows(s: System, q, qd, qdd, p) -> ca.SX:
+    """[accelerations; contact forces] of the axles of the (tabulated) system ``s`` at (q, qd, qdd, p)."""
+    rows = [ca.vertcat(*[getattr(tm, name) for tm in s.terms]) for name in ("acceleration", "contact_force")]
+    # one substitution for both, so that the wheel's acceleration inside its contact force stays shared
+    return ca.vertcat(*ca.substitute(rows, [ca.vertcat(s.q, s.qd, s.qdd, s.p)], [ca.vertcat(q, qd, qdd, p)]))
+
+
+def _positions(system: System) -> ca.Function:
+    """(t, p) -> X_k(t), the axles' positions (m) from the system's motion."""
+    t = ca.SX.sym("t")
+    return ca.Function("axle_position", [t, system.p],
+                       [ca.substitute(ca.vertcat(*[tm.position for tm in system.terms]), system.t, t)])
 
 
 def _hoisted(step: ca.Function) -> tuple[ca.Function, ca.Function]:
@@ -223,13 +253,12 @@ def _hoisted(step: ca.Function) -> tuple[ca.Function, ca.Function]:
     table, core = split_step(step)
     column, h, p = table.sx_in()
     e_t, e_c = table(column, h, p)
-    e_t, symbols, parts = ca.extract_parametric(e_t, ca.vertcat(h, p), {"extract_trivial": True})
+    e_t, g_p, parts = _split_parameters(e_t, ca.vertcat(h, p))
     g_c = ca.SX.sym("g_c", e_c.shape[0])
-    g_p = ca.vertcat(*symbols) if symbols else ca.SX(0, 1)
     g = ca.SX.sym("g", e_c.shape[0] + g_p.shape[0])
     z = core.sx_in(0)
     z1 = ca.substitute(core(z, e_t, g_c), ca.vertcat(g_c, g_p), g)
-    values = ca.densify(ca.vertcat(e_c, *parts))
+    values = ca.densify(ca.vertcat(e_c, parts))
     z1, values = invert_divisors(ca.Function("unit", [z, column, g], [z1]), 2, values)
     unit = ca.Function("newmark_tabulated_step", [z, column, g], [ca.cse(z1)], ["z", "column", "g"], ["z1"])
     constants = ca.Function("newmark_constants", [h, p], [values], ["h", "p"], ["g"])
@@ -265,8 +294,7 @@ def tabulated_newmark_function(system: System, steps: int = 500, *, after_exit_s
     n, n_p = system.n_dof, system.p.shape[0]
     p = ca.MX.sym("p", n_p)
     h = _constant_speed_time(system)(p) / steps
-    z0 = ca.vertcat(ca.MX.zeros(2 * n), parts.init(p, ca.DM(parts.table[:, 0])))
-    z0 = z0 * _guard(system, p)  # NaN throughout unless at constant speed
+    z0 = _initial_state(system, parts, p)
     columns = ca.DM(parts.table[:, 1:])
     hoist = layout == "step" and parts.on_step.n_instructions() <= SPLIT_LIMIT
     if hoist:
@@ -362,22 +390,14 @@ def tabulated_axle_outputs(system: System, steps: int, after_exit_steps: int = 0
     n, n_p = system.n_dof, system.p.shape[0]
     samples = steps + after_exit_steps + 1
     table = _table(system, steps)
-    t_s = ca.SX.sym("t")
-    position = ca.Function("axle_position", [t_s, system.p],
-                           [ca.substitute(ca.vertcat(*[tm.position for tm in system.terms]), system.t, t_s)])
+    position = _positions(system)
     p_s, column = ca.SX.sym("p", n_p), ca.SX.sym("column", table.shape[0])
 
     def hoisted(s: System, with_table: bool) -> tuple[ca.Function, ca.Function]:
         """(constants: p -> g, per sample: (q, qd, qdd[, column], g) -> (acceleration, force))."""
-        values = ca.vertcat(*[ca.vertcat(*[getattr(tm, name) for tm in s.terms])
-                              for name in ("acceleration", "contact_force")])
-        if with_table:
-            values = ca.substitute(values, s.p, ca.vertcat(p_s, column))
-        else:
-            values = ca.substitute(values, s.p, p_s)
-        values, symbols, parts = ca.extract_parametric(values, p_s, {"extract_trivial": True})
-        g = ca.vertcat(*symbols) if symbols else ca.SX(0, 1)
-        constants = ca.Function("axle_constants", [p_s], [ca.densify(ca.vertcat(*parts)) if parts else ca.SX(0, 1)])
+        values = _axle_rows(s, s.q, s.qd, s.qdd, ca.vertcat(p_s, column) if with_table else p_s)
+        values, g, parts = _split_parameters(values, p_s)
+        constants = ca.Function("axle_constants", [p_s], [parts])
         args = [s.q, s.qd, s.qdd] + ([column] if with_table else []) + [g]
         return constants, ca.Function("axle_sample", args, [ca.cse(ca.densify(values))])
 
@@ -447,27 +467,19 @@ def stepper_functions(system: System, steps: int, points, *, beta: float = 0.25,
     z = ca.SX.sym("z", 3 * n)
     t = ca.SX.sym("t")
     h = ca.substitute(_constant_speed_time(system)(p_s) / steps, system.p, p_s)
-    guard = ca.if_else(p_s[system.parameter_names.index("acceleration")] == 0, 1, np.nan)
-    # d0 = v0 = guard - 1 (0, or NaN): SX would fold 0 * guard to 0
-    z0 = ca.vertcat(ca.repmat(guard - 1, 2 * n, 1), parts.init(p_s, ca.DM(parts.table[:, 0])) * guard)
+    z0 = _initial_state(system, parts, p_s)
     g_on_fn, unit_on = parts.on_unit
     g_off_fn, unit_off = parts.off_unit
     q, qd, qdd = z[:n], z[n:2 * n], z[2 * n:]
-    position = ca.substitute(ca.vertcat(*[tm.position for tm in system.terms]), ca.vertcat(system.t, system.p),
-                             ca.vertcat(t, p_s))
+    position = _positions(system)(t, p_s)
     fields = [system.field(x, q, p_s) for x in points]
     beam_rows = [ca.vertcat(*[v for v, _ in fields]), ca.vertcat(*[m for _, m in fields])]
 
     def sample(s: System, extended: bool) -> tuple[ca.SX, ca.SX, ca.SX]:
         """(values, g, parts): the sample's outputs with their parameter-only parts taken out as g."""
-        rows = [ca.vertcat(*[getattr(tm, name) for tm in s.terms]) for name in ("acceleration", "contact_force")]
-        p_value = ca.vertcat(p_s, column) if extended else p_s
-        # one substitution for both, so that the wheel's acceleration inside its contact force stays shared
-        rows = ca.substitute(rows, [ca.vertcat(s.q, s.qd, s.qdd, s.p)], [ca.vertcat(q, qd, qdd, p_value)])
-        values = ca.vertcat(t, position, *beam_rows, *rows)
-        values, symbols, pieces = ca.extract_parametric(values, p_s, {"extract_trivial": True})
-        g = ca.vertcat(*symbols) if symbols else ca.SX(0, 1)
-        return ca.cse(ca.densify(values)), g, ca.densify(ca.vertcat(*pieces)) if pieces else ca.SX(0, 1)
+        rows = _axle_rows(s, q, qd, qdd, ca.vertcat(p_s, column) if extended else p_s)
+        values, g, pieces = _split_parameters(ca.vertcat(t, position, *beam_rows, rows), p_s)
+        return ca.cse(ca.densify(values)), g, pieces
 
     on_values, on_g, on_parts = sample(on, True)
     off_values, off_g, off_parts = sample(off, False)
