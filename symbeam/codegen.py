@@ -572,17 +572,13 @@ def fast_functions(system: System, steps: int = 500, points=None, count: int = 0
     if isinstance(count, bool) or not isinstance(count, int) or count < 0:
         raise InputError("count", count, "an integer >= 0 (traversals per sweep call; 0: no sweep)")
     n_after = _steps_after(system, steps, after_exit_steps)
-    # names and shapes of the outputs (the MX graph is built, not generated)
-    response_fn = response_function(system, steps, points, outputs=CSV_OUTPUTS, after_exit_steps=n_after, beta=beta,
-                                    gamma=gamma, solve=solve, tabulate=True)
     stepper = stepper_functions(system, steps, points, beta=beta, gamma=gamma, solve=solve)
     wanted = set(_RESPONSE_PIECES if response else ()) | set(_SWEEP_PIECES if count else ())
     if not wanted:
         raise InputError("count", count, "an integer >= 1 when response=False (nothing to build otherwise)")
     stepper = {k: f for k, f in stepper.items() if k in wanted}
-    header = _stepper_header(stepper, _table(system, steps), response_fn, steps=steps, after_exit_steps=n_after,
-                             n_parameters=len(system.parameter_names), n_points=len(points), sweep_count=count,
-                             generated=list(stepper))
+    header = _stepper_header(stepper, _table(system, steps), system, steps=steps, after_exit_steps=n_after,
+                             n_points=len(points), sweep_count=count, generated=list(stepper))
     sources = {f"{_BASENAME}_stepper.h": header,
                f"{_BASENAME}_stepper.c": Path(__file__).with_name(_STEPPER_SOURCE).read_text()}
     pieces = list(stepper.values())  # the response function itself is not needed (nor its copy of the table)
@@ -717,7 +713,7 @@ def _case_header(system: System, response: ca.Function, columns, *, case_name: s
     for macro, suffix in (("CHECKOUT", "_checkout"), ("RELEASE", "_release"), ("INCREF", "_incref"),
                           ("DECREF", "_decref")):
         lines.append(f"#define SB_{macro} {fn}{suffix}\n")
-    lines += [_shared_macros(steps, after_exit_steps, len(names), response), "\n",
+    lines += [_shared_macros(steps, after_exit_steps, len(names), response.n_out()), "\n",
               array("char *const", "sb_parameter_names", [_c_string(n) for n in names]),
               array("double", "sb_parameter_defaults", [_c_double(v) for v in system.defaults]),
               array("double", "sb_parameter_low", [_c_double(b[0]) for b in bounds]),
@@ -741,15 +737,23 @@ def _case_header(system: System, response: ca.Function, columns, *, case_name: s
 _STEPPER_SOURCE = "codegen_stepper.c"  #: package data: the loop over the generated step functions
 
 
-def _shared_macros(steps: int, after_exit_steps: int, n_parameters: int, response: ca.Function) -> str:
+def _shared_macros(steps: int, after_exit_steps: int, n_parameters: int, n_outputs: int) -> str:
     """Macros both the case header and the stepper header define, written identically (C allows that)."""
     return (f"#define SB_STEPS {steps}\n#define SB_AFTER_EXIT_STEPS {after_exit_steps}\n"
             f"#define SB_N_SAMPLES {steps + after_exit_steps + 1}\n#define SB_N_PARAMETERS {n_parameters}\n"
-            f"#define SB_N_OUTPUTS {response.n_out()}\n")
+            f"#define SB_N_OUTPUTS {n_outputs}\n")
 
 
-def _stepper_header(stepper: dict[str, ca.Function], table, response: ca.Function, *, steps: int,
-                    after_exit_steps: int, n_parameters: int, n_points: int, sweep_count: int,
+def _csv_rows(system: System, n_points: int) -> tuple[int, ...]:
+    """Rows of each of :data:`CSV_OUTPUTS` in :func:`response_function`: 1 (time), axles or points."""
+    k = system.n_axles
+    rows = {"time": 1, "wheel_position": k, "deflection": n_points, "bending_moment": n_points,
+            "wheel_acceleration": k, "contact_force": k}
+    return tuple(rows[o] for o in CSV_OUTPUTS)
+
+
+def _stepper_header(stepper: dict[str, ca.Function], table, system: System, *, steps: int,
+                    after_exit_steps: int, n_points: int, sweep_count: int,
                     generated: Sequence[str] = (_BASENAME,)) -> str:
     """``traversal_stepper.h``: what codegen_stepper.c needs to roll the generated step functions."""
     start = stepper["symbeam_start"]
@@ -758,14 +762,16 @@ def _stepper_header(stepper: dict[str, ca.Function], table, response: ca.Functio
     sizes = {what: max(getattr(f, f"sz_{what}")() for f in stepper.values()) for what in ("arg", "res", "iw", "w")}
     # codegen_stepper.c's call() sets five argument and six result pointers whatever the function
     sizes["arg"], sizes["res"] = max(sizes["arg"], 5), max(sizes["res"], 6)
-    rows = ", ".join(str(response.size1_out(i)) for i in range(response.n_out()))
+    rows, n_parameters = _csv_rows(system, n_points), len(system.parameter_names)
+    if with_response and sum(rows) != stepper["symbeam_sample"].nnz_out(0):  # pragma: no cover - a bug if so
+        raise RuntimeError(f"symbeam_sample gives {stepper['symbeam_sample'].nnz_out(0)} values, not {sum(rows)}")
     lines = ["/* Generated by symbeam.codegen: sizes and shape table of the stepped traversal, read by\n"
              " * codegen_stepper.c (symbeam.integrate.tabulated.stepper_functions). */\n",
              "#ifndef TRAVERSAL_STEPPER_H\n#define TRAVERSAL_STEPPER_H\n",
              "".join(f'#include "{g}.h"\n' for g in generated) + "\n",
              "#ifndef CASADI_SYMBOL_EXPORT\n#if defined(_WIN32)\n#define CASADI_SYMBOL_EXPORT __declspec(dllexport)\n"
              "#else\n#define CASADI_SYMBOL_EXPORT __attribute__((visibility(\"default\")))\n#endif\n#endif\n\n",
-             _shared_macros(steps, after_exit_steps, n_parameters, response),
+             _shared_macros(steps, after_exit_steps, n_parameters, len(rows)),
              f"#define SB_N_POINTS {n_points}\n#define SB_SWEEP_COUNT {sweep_count}\n",
              f"#define SB_WITH_RESPONSE {int(with_response)}\n",
              f"#define SB_NZ {start.nnz_out(0)}\n#define SB_NCOL {table.shape[0]}\n",
@@ -773,16 +779,16 @@ def _stepper_header(stepper: dict[str, ca.Function], table, response: ca.Functio
              f"#define SB_NGO_ON {start.nnz_out(4)}\n#define SB_NGO_OFF {start.nnz_out(5)}\n",
              f"#define SB_NV {stepper['symbeam_sample'].nnz_out(0) if with_response else 1}\n"]
     lines += [f"#define SB_STEP_SZ_{what.upper()} {size}\n" for what, size in sizes.items()]
-    lines.append(f"static const int sb_stepper_output_rows[] = {{{rows}}};\n")
+    lines.append(f"static const int sb_stepper_output_rows[] = {{{', '.join(map(str, rows))}}};\n")
     # symbeam_fast_response's signature: that of the response function (dense: {rows, columns, 1})
     samples = steps + after_exit_steps + 1
     lines.append(f"static const casadi_int sb_fast_in[3] = {{{n_parameters}, 1, 1}};\n")
-    for i in range(response.n_out()):
-        lines.append(f"static const casadi_int sb_fast_out{i}[3] = {{{response.size1_out(i)}, {samples}, 1}};\n")
+    for i, r in enumerate(rows):
+        lines.append(f"static const casadi_int sb_fast_out{i}[3] = {{{r}, {samples}, 1}};\n")
     lines.append("static const casadi_int *const sb_fast_out[] = {"
-                 + ", ".join(f"sb_fast_out{i}" for i in range(response.n_out())) + "};\n")
+                 + ", ".join(f"sb_fast_out{i}" for i in range(len(rows))) + "};\n")
     lines.append("static const char *const sb_fast_out_names[] = {"
-                 + ", ".join(_c_string(n) for n in response.name_out()) + "};\n")
+                 + ", ".join(_c_string(n) for n in CSV_OUTPUTS) + "};\n")
     # psi, psi', psi'' at x = k L / steps, column k; repr round-trips every double exactly
     values = ",".join(repr(float(v)) for v in np.asarray(table, dtype=float).ravel(order="F"))
     lines.append(f"static const double sb_table[{table.size}] = {{{values}}};\n")
@@ -950,8 +956,8 @@ def write_standalone(system: System, directory: str | os.PathLike, *, steps: int
         paths["stepper_source"], paths["stepper_header"] = out / f"{b}_stepper.c", out / f"{b}_stepper.h"
         shutil.copyfile(Path(__file__).with_name(_STEPPER_SOURCE), paths["stepper_source"])
         paths["stepper_header"].write_text(_stepper_header(
-            stepper, _table(system, steps), response, steps=steps, after_exit_steps=n_after,
-            n_parameters=len(system.parameter_names), n_points=len(points), sweep_count=sweep))
+            stepper, _table(system, steps), system, steps=steps, after_exit_steps=n_after, n_points=len(points),
+            sweep_count=sweep))
         objects += f" {b}_stepper.o"
     values = "".join(f"{n} = {float(v)!r}\n" for n, v in zip(system.parameter_names, system.defaults))
     paths["params"].write_text("# parameters of the case (SI units); edit and pass with --params\n" + values)
