@@ -136,6 +136,7 @@ import math
 import numbers
 import re
 import tomllib
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -159,7 +160,8 @@ from .vehicles import (
 
 __all__ = ["Case", "SolverSettings", "load_case", "parse_case", "point_label", "SCHEMA", "MAX_HISTORY_VALUES",
            "BASES", "BeamLayout", "SpringSupport", "BeamSegment", "finite_element_basis",
-           "finite_element_frequency_bound", "finite_element_highest_frequency", "EXACT_FREQUENCY_DOFS"]
+           "finite_element_frequency_bound", "finite_element_highest_frequency", "EXACT_FREQUENCY_DOFS",
+           "newmark_stability_limit", "require_stable_newmark"]
 
 _MISSING = InputError.MISSING  # type: ignore[attr-defined]
 
@@ -371,6 +373,30 @@ def newmark_stability_limit(beta: float, gamma: float, damping_ratio: float = 0.
         return math.inf
     xi, g = damping_ratio, gamma - 0.5
     return (xi * g + math.sqrt(gamma / 2 - beta + xi**2 * g**2)) / (gamma / 2 - beta)
+
+
+def require_stable_newmark(steps: int, beta: float, gamma: float, damping_ratio: float, exit_time: float,
+                           highest: Callable[[], tuple[float, str]], *, hertz: bool = False) -> None:
+    """Raise InputError unless Newmark-beta with these settings is stable over ``steps`` steps of T / steps.
+
+    ``highest()`` gives (omega_max in rad/s, "=" or "<="), asked for only when the scheme is
+    conditionally stable (2 beta < gamma); ``hertz``: a Hertzian contact, whose stiffness grows
+    with the compression, so that no stability limit holds for such a scheme. Used by case
+    files (:class:`Case`) and by :func:`symbeam.integrate.simulate`.
+    """
+    limit = newmark_stability_limit(beta, gamma, damping_ratio)
+    if not math.isfinite(limit):
+        return
+    if hertz:
+        raise InputError("solver.beta", beta, f"a value >= gamma / 2 = {gamma / 2:g} with a Hertzian contact (its "
+                         "stiffness grows with the compression: no stability limit holds for a conditionally stable "
+                         "scheme)")
+    omega_max, relation = highest()
+    if omega_max * (exit_time / steps) > limit:
+        fewest = math.ceil(omega_max * exit_time / limit)
+        raise InputError("solver.steps", steps, f"an integer >= {fewest} for beta = {beta:g}, gamma = {gamma:g} "
+                         f"(stable only for h omega_max <= {limit:.4g}; omega_max {relation} {omega_max:.6g} rad/s)",
+                         hint="or 2 beta >= gamma, e.g. beta = 1/4, gamma = 1/2: unconditionally stable")
 
 
 # -- the beam's layout: the finite element bases' supports, springs, segments, damping -------
@@ -898,24 +924,18 @@ class Case:
                              f"at most {most:.6g} s with {solver.steps} steps and {count} {unit} "
                              f"(samples x {unit} <= {MAX_HISTORY_VALUES:g}; the time step is {step:.6g} s)")
         if solver.method == "newmark":
-            limit = newmark_stability_limit(solver.beta, solver.gamma, beam.damping_ratio)
-            if self.basis == "fe" and math.isfinite(limit):  # the exact omega_max of a small mesh
-                omega_max, exact = finite_element_highest_frequency(basis)
-                relation = "=" if exact else "<="
-            for axle in self.vehicle:
-                if math.isfinite(limit) and isinstance(axle, SprungWheel):
-                    if axle.contact_law == "hertz":
-                        raise InputError("solver.beta", solver.beta, f"a value >= gamma / 2 = {solver.gamma / 2:g} "
-                                         "with a Hertzian contact (its stiffness grows with the compression: no "
-                                         "stability limit holds for a conditionally stable scheme)")
-                    omega_max = max(omega_max, math.sqrt(axle.stiffness / axle.mass))  # wheel on its spring
-            if omega_max * step > limit:
-                fewest = math.ceil(omega_max * exit_time / limit)
-                raise InputError("solver.steps", solver.steps,
-                                 f"an integer >= {fewest} for beta = {solver.beta:g}, gamma = {solver.gamma:g} "
-                                 f"(stable only for h omega_max <= {limit:.4g}; omega_max {relation} {omega_max:.6g} "
-                                 "rad/s)",
-                                 hint="or 2 beta >= gamma, e.g. beta = 1/4, gamma = 1/2: unconditionally stable")
+            def highest() -> tuple[float, str]:
+                highest_omega, highest_relation = omega_max, relation
+                if self.basis == "fe":  # the exact omega_max of a small mesh
+                    highest_omega, exact = finite_element_highest_frequency(basis)
+                    highest_relation = "=" if exact else "<="
+                for axle in self.vehicle:
+                    if isinstance(axle, SprungWheel) and axle.contact_law == "linear":  # wheel on its spring
+                        highest_omega = max(highest_omega, math.sqrt(axle.stiffness / axle.mass))
+                return highest_omega, highest_relation
+            hertz = any(isinstance(a, SprungWheel) and a.contact_law == "hertz" for a in self.vehicle)
+            require_stable_newmark(solver.steps, solver.beta, solver.gamma, beam.damping_ratio, exit_time, highest,
+                                   hertz=hertz)
 
     def _check_model(self) -> None:
         """[model] and the layout of [beam]: the basis, its size, a layout only with the fe bases."""

@@ -86,7 +86,7 @@ def check_newmark_stability(system: System, steps: int, beta: float, gamma: floa
     h = T / steps; such a scheme with a Hertzian contact (no fixed omega_max) is refused. The
     defaults (beta = 1/4, gamma = 1/2) are unconditionally stable: nothing is computed.
     """
-    from ..cases import newmark_stability_limit
+    from ..cases import require_stable_newmark
     from ..vehicles import SprungWheel
     if isinstance(beta, bool) or not isinstance(beta, (int, float)) or not 0 < beta <= 0.5:
         raise InputError("solver.beta", beta, "0 < beta <= 1/2 (1/4 for average acceleration)")
@@ -95,21 +95,9 @@ def check_newmark_stability(system: System, steps: int, beta: float, gamma: floa
     if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
         raise InputError("solver.steps", steps, "an integer >= 1")
     values = dict(zip(system.parameter_names, (float(v) for v in p)))
-    limit = newmark_stability_limit(beta, gamma, values["damping_ratio"])
-    if not math.isfinite(limit):
-        return
-    if any(isinstance(a, SprungWheel) and a.contact_law == "hertz" for a in system.axles):
-        raise InputError("solver.beta", beta, f"a value >= gamma / 2 = {gamma / 2:g} with a Hertzian contact (its "
-                         "stiffness grows with the compression: no stability limit holds for a conditionally stable "
-                         "scheme)")
-    omega, relation = highest_frequency(system, p)
-    exit_time = float(system.exit_time(p))
-    if omega * exit_time / steps > limit:
-        fewest = math.ceil(omega * exit_time / limit)
-        raise InputError("solver.steps", steps, f"an integer >= {fewest} for beta = {beta:g}, "
-                         f"gamma = {gamma:g} (stable only for h omega_max <= {limit:.4g}; omega_max {relation} "
-                         f"{omega:.6g} rad/s)",
-                         hint="or 2 beta >= gamma, e.g. beta = 1/4, gamma = 1/2: unconditionally stable")
+    hertz = any(isinstance(a, SprungWheel) and a.contact_law == "hertz" for a in system.axles)
+    require_stable_newmark(steps, beta, gamma, values["damping_ratio"], float(system.exit_time(p)),
+                           lambda: highest_frequency(system, p), hertz=hertz)
 
 
 def simulate(system: System, *, method: str = "newmark", steps: int = 500, params=None,
