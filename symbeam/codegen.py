@@ -43,6 +43,7 @@ import hashlib
 import json
 import math
 import os
+import re
 import shlex
 import shutil
 import subprocess
@@ -137,15 +138,59 @@ def _run(command: list[str], cwd: Path) -> None:
         raise _compiler_error(command, result.returncode, result.stdout, result.stderr)
 
 
-def _generate(functions: Sequence[ca.Function], directory: Path, basename: str) -> tuple[Path, Path]:
-    """Write ``basename.c`` and ``basename.h`` for ``functions`` into ``directory``."""
+def _generate(functions: Sequence[ca.Function], directory: Path, basename: str,
+              unguarded: Sequence[str] = ()) -> tuple[Path, Path]:
+    """Write ``basename.c`` and ``basename.h`` for ``functions`` into ``directory``.
+
+    ``unguarded``: names of functions whose callers pass every argument and result, so their
+    NULL tests are stripped (:func:`_strip_guards`).
+    """
     for f in functions:
         check_generable(f)
     generator = ca.CodeGenerator(basename + ".c", {"with_header": True, "verbose": False})
     for f in functions:
         generator.add(f)
     generator.generate(str(directory) + os.sep)
-    return directory / f"{basename}.c", directory / f"{basename}.h"
+    source = directory / f"{basename}.c"
+    if unguarded:
+        text, _ = _strip_guards(source.read_text(), unguarded)
+        source.write_text(text)
+    return source, directory / f"{basename}.h"
+
+
+_GUARDED_READ = re.compile(r"arg\[(\d+)\]\? arg\[\1\]\[(\d+)\] : 0")
+_GUARDED_WRITE = re.compile(r"if \(res\[(\d+)\]!=0\) (?=res\[\1\]\[\d+\]=)")
+
+
+def _strip_guards(source: str, names: Sequence[str]) -> tuple[str, int]:
+    """(source, count): CasADi's NULL tests of arguments and results removed from the SX bodies of ``names``.
+
+    CasADi's generated code reads an input as ``arg[i] ? arg[i][j] : 0`` and writes an output
+    as ``if (res[i]!=0) res[i][j]=...``, so that a caller may leave either out. The stepped
+    loop (``codegen_stepper.c``) always passes every one, and the tests are an eighth of the
+    step's instructions; they are removed from the bodies of the functions named (the same
+    arithmetic, in the same order). A body that is not in the expected form (another CasADi
+    version) is left as it is: it still works, only slower. ``count``: bodies left without tests.
+    """
+    count = 0
+    for name in names:
+        wrapper = re.search(r"CASADI_SYMBOL_EXPORT int " + re.escape(name) + r"\(const casadi_real\*\* arg, "
+                            r"casadi_real\*\* res, casadi_int\* iw, casadi_real\* w, int mem\)\{\n"
+                            r"  return (casadi_f\d+)\(arg, res, iw, w, mem\);", source)
+        if wrapper is None:
+            continue
+        head = (f"static int {wrapper.group(1)}(const casadi_real** arg, casadi_real** res, casadi_int* iw, "
+                "casadi_real* w, int mem) {\n")
+        begin = source.find(head)
+        end = source.find("\n}\n", begin)
+        if begin < 0 or end < 0:
+            continue
+        body = _GUARDED_WRITE.sub("", _GUARDED_READ.sub(r"arg[\1][\2]", source[begin + len(head):end]))
+        if re.search(r"arg\[\d+\]\?|res\[\d+\]!=0|\bcasadi_f\d+\(", body):  # another form: leave it
+            continue
+        source = source[:begin + len(head)] + body + source[end:]
+        count += 1
+    return source, count
 
 
 def _standalone_commands(compiler: str, flags, stepped: bool = False) -> list[list[str]]:
@@ -195,14 +240,15 @@ def _entry_is_valid(entry: Path, key: str, library: Path) -> bool:
 def cached_library(function: ca.Function, *, cache_dir: str | os.PathLike | None = None,
                    flags: Sequence[str] = DEFAULT_FLAGS, compiler: str | None = None,
                    also: Sequence[ca.Function] = (), sources: dict[str, str] | None = None,
-                   light: Sequence[str] = ()) -> Path:
+                   light: Sequence[str] = (), unguarded: Sequence[str] = ()) -> Path:
     """Build (or find in the cache) the shared library of ``function``; returns its path.
 
     ``also``: more Functions in the library, each then generated into a C file of its own
     (``<name>.c``, ``<name>.h``) and the files compiled in parallel; those named in ``light``
     (evaluated once per call, not once per step) with ``-O1`` after ``flags``. ``sources``: more
     files (name -> text) written beside them, the ``.c`` ones compiled in (the stepped
-    traversal's loop, :func:`fast_functions`). All of it is part of the cache key. Raises
+    traversal's loop, :func:`fast_functions`); those named in ``unguarded`` lose their NULL
+    tests (:func:`_strip_guards`). All of it is part of the cache key. Raises
     InputError if a Function cannot be generated, SolverError if no compiler is found or
     compilation fails. :func:`compile_function` is the loading counterpart.
     """
@@ -216,7 +262,8 @@ def cached_library(function: ca.Function, *, cache_dir: str | os.PathLike | None
     sources = dict(sources or {})
     digest = hashlib.sha256()
     extra = [f"{k}\0{v}" for k, v in sorted(sources.items())]
-    for part in (function.serialize(), *(f.serialize() for f in also), *extra, " ".join(light), ca.__version__,
+    for part in (function.serialize(), *(f.serialize() for f in also), *extra, " ".join(light),
+                 " ".join(unguarded), ca.__version__,
                  compiler, " ".join(flags), str(_CACHE_FORMAT)):
         digest.update(part.encode())
         digest.update(b"\0")
@@ -234,11 +281,11 @@ def cached_library(function: ca.Function, *, cache_dir: str | os.PathLike | None
         if also:
             units = []
             for f in (function, *also):
-                source, _ = _generate([f], tmp_dir, f.name())
+                source, _ = _generate([f], tmp_dir, f.name(), [f.name()] if f.name() in unguarded else ())
                 units.append((source.name, (*flags, "-O1") if f.name() in light else flags))
                 produced += [f"{f.name()}.c", f"{f.name()}.h"]
         else:
-            source, _ = _generate([function], tmp_dir, name)
+            source, _ = _generate([function], tmp_dir, name, [name] if name in unguarded else ())
             units = [(source.name, flags)]
             produced += [f"{name}.c", f"{name}.h"]
         for file_name, text in sources.items():
@@ -551,14 +598,16 @@ _SWEEP_PIECES = ("symbeam_start", "symbeam_restart", "symbeam_point_shapes", "sy
 def fast_functions(system: System, steps: int = 500, points=None, count: int = 0, *,
                    after_exit_steps: int | None = None, beta: float = 0.25, gamma: float = 0.5,
                    solve: str = "structured", cache_dir: str | os.PathLike | None = None,
-                   flags: Sequence[str] = DEFAULT_FLAGS, response: bool = True,
+                   flags: Sequence[str] = DEFAULT_FLAGS, response: bool = True, outputs=CSV_OUTPUTS,
                    **_ignored) -> tuple[ca.Function | None, ca.Function | None]:
     """The tabulated traversal as a compiled loop over the generated step functions: (response, sweep).
 
-    ``response``: p -> the :data:`CSV_OUTPUTS` of :func:`response_function`, the same shapes,
-    computed by ``codegen_stepper.c`` (``symbeam_fast_response``), which rolls the generated
-    step and sample functions itself instead of through CasADi's ``mapaccum`` (whose copies
-    between calls cost about a third of the compiled traversal). ``sweep`` (``count`` > 0):
+    ``response``: p -> the ``outputs`` (a subsequence of :data:`CSV_OUTPUTS`, only these are
+    computed) of :func:`response_function`, the same names and shapes, computed by
+    ``codegen_stepper.c`` (``symbeam_fast_response``), which rolls the generated step and
+    sample functions itself instead of through CasADi's ``mapaccum`` (whose copies between
+    calls cost about a third of the compiled traversal), and writes each sample straight into
+    the output arrays. ``sweep`` (``count`` > 0):
     P (n_p x count) -> (deflection_min, deflection_max), points x count, each column's extreme
     deflections (``symbeam_fast_sweep``); None if ``count`` is 0. ``response=False`` builds
     the sweep alone (and returns None for the response). Both equal the Functions of
@@ -572,7 +621,7 @@ def fast_functions(system: System, steps: int = 500, points=None, count: int = 0
     if isinstance(count, bool) or not isinstance(count, int) or count < 0:
         raise InputError("count", count, "an integer >= 0 (traversals per sweep call; 0: no sweep)")
     n_after = _steps_after(system, steps, after_exit_steps)
-    stepper = stepper_functions(system, steps, points, beta=beta, gamma=gamma, solve=solve)
+    stepper = stepper_functions(system, steps, points, beta=beta, gamma=gamma, solve=solve, outputs=outputs)
     wanted = set(_RESPONSE_PIECES if response else ()) | set(_SWEEP_PIECES if count else ())
     if not wanted:
         raise InputError("count", count, "an integer >= 1 when response=False (nothing to build otherwise)")
@@ -585,7 +634,7 @@ def fast_functions(system: System, steps: int = 500, points=None, count: int = 0
     # the functions called once per traversal are compiled with -O1 (their -O3 took most of the build time)
     light = ("symbeam_start", "symbeam_restart", "symbeam_point_shapes", "symbeam_sample")
     library = str(cached_library(pieces[0], cache_dir=cache_dir, flags=flags, also=pieces[1:], sources=sources,
-                                 light=light).resolve())
+                                 light=light, unguarded=list(stepper)).resolve())
     return (ca.external("symbeam_fast_response", library) if response else None,
             ca.external("symbeam_fast_sweep", library) if count else None)
 
@@ -596,16 +645,18 @@ def compiled_traversal(system: System, steps: int = 500, points=None, *, outputs
     """:func:`response_function`, compiled (see :func:`compile_function`); ``options`` go to the former.
 
     For a tabulated traversal and outputs among :data:`CSV_OUTPUTS`, the compiled loop of
-    :func:`fast_functions` (``symbeam_fast_response``, or a Function picking its outputs; the
-    same inputs, outputs and numbers).
+    :func:`fast_functions` computing those outputs only (``symbeam_fast_response``, or a
+    Function ordering its outputs as asked; the same inputs, outputs and numbers).
     """
     outputs = _check_outputs(outputs)
     if set(outputs) <= set(CSV_OUTPUTS) and _stepped(system, options):
-        fast = fast_functions(system, steps, points, cache_dir=cache_dir, flags=flags, **options)[0]
-        if outputs == CSV_OUTPUTS:
+        ordered = tuple(o for o in CSV_OUTPUTS if o in outputs)
+        fast = fast_functions(system, steps, points, cache_dir=cache_dir, flags=flags, outputs=ordered,
+                              **options)[0]
+        if outputs == ordered:
             return fast
         p = ca.MX.sym("p", system.p.shape[0])
-        values = dict(zip(CSV_OUTPUTS, fast(p)))
+        values = dict(zip(ordered, fast(p)))
         return ca.Function(options.get("name", "symbeam_response"), [p], [values[o] for o in outputs], ["p"],
                            list(outputs))
     return compile_function(response_function(system, steps, points, outputs=outputs, **options),
@@ -762,9 +813,16 @@ def _stepper_header(stepper: dict[str, ca.Function], table, system: System, *, s
     sizes = {what: max(getattr(f, f"sz_{what}")() for f in stepper.values()) for what in ("arg", "res", "iw", "w")}
     # codegen_stepper.c's call() sets five argument and six result pointers whatever the function
     sizes["arg"], sizes["res"] = max(sizes["arg"], 5), max(sizes["res"], 6)
-    rows, n_parameters = _csv_rows(system, n_points), len(system.parameter_names)
-    if with_response and sum(rows) != stepper["symbeam_sample"].nnz_out(0):  # pragma: no cover - a bug if so
-        raise RuntimeError(f"symbeam_sample gives {stepper['symbeam_sample'].nnz_out(0)} values, not {sum(rows)}")
+    n_parameters = len(system.parameter_names)
+    if with_response:
+        sample = stepper["symbeam_sample"]
+        names = sample.name_out()
+        rows = tuple(sample.nnz_out(i) for i in range(sample.n_out()))
+        expected = dict(zip(CSV_OUTPUTS, _csv_rows(system, n_points)))
+        if any(expected.get(n) != r for n, r in zip(names, rows)):  # pragma: no cover - a bug if so
+            raise RuntimeError(f"symbeam_sample gives {dict(zip(names, rows))}, not {expected}")
+    else:
+        names, rows = CSV_OUTPUTS, _csv_rows(system, n_points)
     lines = ["/* Generated by symbeam.codegen: sizes and shape table of the stepped traversal, read by\n"
              " * codegen_stepper.c (symbeam.integrate.tabulated.stepper_functions). */\n",
              "#ifndef TRAVERSAL_STEPPER_H\n#define TRAVERSAL_STEPPER_H\n",
@@ -777,7 +835,7 @@ def _stepper_header(stepper: dict[str, ca.Function], table, system: System, *, s
              f"#define SB_NZ {start.nnz_out(0)}\n#define SB_NCOL {table.shape[0]}\n",
              f"#define SB_NG_ON {start.nnz_out(2)}\n#define SB_NG_OFF {start.nnz_out(3)}\n",
              f"#define SB_NGO_ON {start.nnz_out(4)}\n#define SB_NGO_OFF {start.nnz_out(5)}\n",
-             f"#define SB_NV {stepper['symbeam_sample'].nnz_out(0) if with_response else 1}\n"]
+             f"#define SB_NV {sum(rows)}\n"]
     lines += [f"#define SB_STEP_SZ_{what.upper()} {size}\n" for what, size in sizes.items()]
     lines.append(f"static const int sb_stepper_output_rows[] = {{{', '.join(map(str, rows))}}};\n")
     # symbeam_fast_response's signature: that of the response function (dense: {rows, columns, 1})
@@ -788,12 +846,12 @@ def _stepper_header(stepper: dict[str, ca.Function], table, system: System, *, s
     lines.append("static const casadi_int *const sb_fast_out[] = {"
                  + ", ".join(f"sb_fast_out{i}" for i in range(len(rows))) + "};\n")
     lines.append("static const char *const sb_fast_out_names[] = {"
-                 + ", ".join(_c_string(n) for n in CSV_OUTPUTS) + "};\n")
+                 + ", ".join(_c_string(n) for n in names) + "};\n")
     # psi, psi', psi'' at x = k L / steps, column k; repr round-trips every double exactly
     values = ",".join(repr(float(v)) for v in np.asarray(table, dtype=float).ravel(order="F"))
     lines.append(f"static const double sb_table[{table.size}] = {{{values}}};\n")
-    lines.append("\nint sb_stepped_values(const double *p, double *values, const casadi_real **arg, casadi_real **res,"
-                 "\n                      casadi_int *iw, casadi_real *w);\n"
+    lines.append("\nint sb_stepped_values(const double *p, casadi_real *const *histories, const casadi_real **arg,"
+                 "\n                      casadi_real **res, casadi_int *iw, casadi_real *w);\n"
                  "int symbeam_fast_response(const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w,"
                  " int mem);\nint symbeam_fast_response_work(casadi_int *sz_arg, casadi_int *sz_res, "
                  "casadi_int *sz_iw, casadi_int *sz_w);\n\n#endif\n")
@@ -942,7 +1000,7 @@ def write_standalone(system: System, directory: str | os.PathLike, *, steps: int
     out = Path(directory)
     out.mkdir(parents=True, exist_ok=True)
     b = _BASENAME
-    source, header = _generate(functions, out, b)
+    source, header = _generate(functions, out, b, unguarded=list(stepper or ()))
     columns = _columns(system, CSV_OUTPUTS, labels)
     paths = {"source": source, "header": header, "main": out / f"{b}_main.c", "case_header": out / f"{b}_case.h",
              "makefile": out / "Makefile", "readme": out / "README.md", "params": out / "params.txt"}

@@ -10,7 +10,7 @@
  * the generated symbeam_response (the same step units and constants), so the two agree to
  * rounding; it exports
  *
- *   sb_stepped_values(p, values, ...)   every sample's outputs (the rows of symbeam_response)
+ *   sb_stepped_values(p, histories, ...) every sample's outputs (those of symbeam_response)
  *   symbeam_fast_response               CasADi's C API, the signature (names, shapes) of symbeam_response
  *   symbeam_fast_sweep                  CasADi's C API: P (parameters x SB_SWEEP_COUNT) ->
  *                                       (deflection_min, deflection_max), points x SB_SWEEP_COUNT
@@ -27,7 +27,9 @@
 
 typedef int (*sb_function)(const casadi_real **, casadi_real **, casadi_int *, casadi_real *, int);
 
-/* Call a generated function with up to five inputs and six outputs. */
+/* Call a generated function with up to five inputs and six outputs. The generated pieces read
+   every input and write every output without testing the pointers for NULL (symbeam strips
+   CasADi's tests from them, see symbeam.codegen._strip_guards): pass them all. */
 static int call(sb_function f, const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w,
                 const casadi_real *a0, const casadi_real *a1, const casadi_real *a2, const casadi_real *a3,
                 const casadi_real *a4, casadi_real *r0, casadi_real *r1, casadi_real *r2, casadi_real *r3,
@@ -38,21 +40,49 @@ static int call(sb_function f, const casadi_real **arg, casadi_real **res, casad
 }
 
 #if SB_WITH_RESPONSE
-/* Every sample's outputs into values (SB_N_SAMPLES rows of SB_NV: the rows of symbeam_response's
-   outputs, in order). arg, res, iw, w: at least SB_STEP_SZ_ARG, _RES, _IW, _W long. 0 on success. */
-int sb_stepped_values(const double *p, double *values, const casadi_real **arg, casadi_real **res,
+/* Where each output of the next sample goes: at[o], moved on by stride[o] after each sample
+   (output o's history is rows x samples, column-major), or scratch with stride 0 where that
+   output is not wanted (histories[o] NULL). */
+static void sample_cursors(casadi_real *const *histories, double *scratch, casadi_real **at, int *stride) {
+    int o, offset = 0;
+    for (o = 0; o < SB_N_OUTPUTS; ++o) {
+        at[o] = histories[o] ? histories[o] : scratch + offset;
+        stride[o] = histories[o] ? sb_stepper_output_rows[o] : 0;
+        offset += sb_stepper_output_rows[o];
+    }
+}
+
+/* res[first + o] := at[o], then at[o] moves on to the next sample's place. */
+static void next_sample(casadi_real **res, int first, casadi_real **at, const int *stride) {
+    int o;
+    for (o = 0; o < SB_N_OUTPUTS; ++o) {
+        res[first + o] = at[o];
+        at[o] += stride[o];
+    }
+}
+
+/* Every sample's outputs, written straight into histories[o] (sb_stepper_output_rows[o] x
+   SB_N_SAMPLES, column-major: the outputs of symbeam_response; NULL: not wanted). arg, res, iw,
+   w: at least SB_STEP_SZ_ARG, _RES, _IW, _W long. 0 on success. */
+int sb_stepped_values(const double *p, casadi_real *const *histories, const casadi_real **arg, casadi_real **res,
                       casadi_int *iw, casadi_real *w) {
     double buffers[2][SB_NZ], h, g_on[SB_NG_ON + 1], g_off[SB_NG_OFF + 1], out_on[SB_NGO_ON + 1],
-        out_off[SB_NGO_OFF + 1], t;
+        out_off[SB_NGO_OFF + 1], t, scratch[SB_NV];
     double *z = buffers[0], *z1 = buffers[1], *swap;
-    int k;
+    casadi_real *at[SB_N_OUTPUTS];
+    int k, stride[SB_N_OUTPUTS];
     if (call(symbeam_start, arg, res, iw, w, p, 0, 0, 0, 0, z, &h, g_on, g_off, out_on, out_off)) return -1;
     t = 0.0;
-    if (call(symbeam_sample, arg, res, iw, w, z, sb_table, &t, out_on, 0, values, 0, 0, 0, 0, 0)) return -1;
+    sample_cursors(histories, scratch, at, stride);
+    arg[0] = z; arg[1] = sb_table; arg[2] = &t; arg[3] = out_on;
+    next_sample(res, 0, at, stride);
+    if (symbeam_sample(arg, res, iw, w, 0)) return -1;
     for (k = 1; k <= SB_STEPS; ++k) {
         t = h * (double)k;
-        if (call(symbeam_step_sample, arg, res, iw, w, z, sb_table + (size_t)k * SB_NCOL, &t, g_on, out_on, z1,
-                 values + (size_t)k * SB_NV, 0, 0, 0, 0)) return -1;
+        arg[0] = z; arg[1] = sb_table + (size_t)k * SB_NCOL; arg[2] = &t; arg[3] = g_on; arg[4] = out_on;
+        res[0] = z1;
+        next_sample(res, 1, at, stride);
+        if (symbeam_step_sample(arg, res, iw, w, 0)) return -1;
         swap = z; z = z1; z1 = swap;
     }
     if (SB_AFTER_EXIT_STEPS > 0) {
@@ -61,8 +91,10 @@ int sb_stepped_values(const double *p, double *values, const casadi_real **arg, 
     }
     for (k = SB_STEPS + 1; k <= SB_STEPS + SB_AFTER_EXIT_STEPS; ++k) {
         t = h * (double)k;
-        if (call(symbeam_free_step_sample, arg, res, iw, w, z, &t, g_off, out_off, 0, z1,
-                 values + (size_t)k * SB_NV, 0, 0, 0, 0)) return -1;
+        arg[0] = z; arg[1] = &t; arg[2] = g_off; arg[3] = out_off;
+        res[0] = z1;
+        next_sample(res, 1, at, stride);
+        if (symbeam_free_step_sample(arg, res, iw, w, 0)) return -1;
         swap = z; z = z1; z1 = swap;
     }
     return 0;
@@ -113,28 +145,15 @@ static int stepped_peaks(const double *p, double *low, double *high, const casad
 
 /* -- CasADi's C API -------------------------------------------------------------------------------- */
 #if SB_WITH_RESPONSE
-#define SB_FAST_W (SB_STEP_SZ_W + (casadi_int)SB_N_SAMPLES * SB_NV)
-
 CASADI_SYMBOL_EXPORT int symbeam_fast_response(const casadi_real **arg, casadi_real **res, casadi_int *iw,
                                                casadi_real *w, int mem) {
     const double *p = arg[0];
-    casadi_real *outputs[SB_N_OUTPUTS];
-    double *values = w + SB_STEP_SZ_W;
-    int o, r, s, offset = 0;
+    casadi_real *histories[SB_N_OUTPUTS];
+    int o;
     (void)mem;
-    for (o = 0; o < SB_N_OUTPUTS; ++o) outputs[o] = res[o];
+    for (o = 0; o < SB_N_OUTPUTS; ++o) histories[o] = res[o];
     /* the caller's arg[0] and res[0 .. n_out) stay as they are (a casadi buffer reuses them): scratch after */
-    if (sb_stepped_values(p, values, arg + 1, res + SB_N_OUTPUTS, iw, w)) return 1;
-    for (o = 0; o < SB_N_OUTPUTS; ++o) {
-        int rows = sb_stepper_output_rows[o];
-        if (outputs[o]) {
-            for (s = 0; s < SB_N_SAMPLES; ++s) {
-                for (r = 0; r < rows; ++r) outputs[o][r + rows * s] = values[(size_t)s * SB_NV + offset + r];
-            }
-        }
-        offset += rows;
-    }
-    return 0;
+    return sb_stepped_values(p, histories, arg + 1, res + SB_N_OUTPUTS, iw, w) ? 1 : 0;
 }
 
 CASADI_SYMBOL_EXPORT casadi_int symbeam_fast_response_n_in(void) { return 1; }
@@ -154,7 +173,7 @@ CASADI_SYMBOL_EXPORT int symbeam_fast_response_work(casadi_int *sz_arg, casadi_i
     if (sz_arg) *sz_arg = 1 + SB_STEP_SZ_ARG;
     if (sz_res) *sz_res = SB_N_OUTPUTS + SB_STEP_SZ_RES;
     if (sz_iw) *sz_iw = SB_STEP_SZ_IW;
-    if (sz_w) *sz_w = SB_FAST_W;
+    if (sz_w) *sz_w = SB_STEP_SZ_W;
     return 0;
 }
 #endif

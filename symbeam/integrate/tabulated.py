@@ -63,7 +63,8 @@ from .newmark import (
 )
 
 __all__ = ["tabulation_problem", "check_tabulable", "shape_table", "tabulated_systems",
-           "tabulated_newmark_function", "tabulated_axle_outputs", "stepper_functions", "STEPPER_FUNCTIONS"]
+           "tabulated_newmark_function", "tabulated_axle_outputs", "stepper_functions", "STEPPER_FUNCTIONS",
+           "SAMPLE_OUTPUTS"]
 
 
 def tabulation_problem(system: System) -> str | None:
@@ -432,8 +433,12 @@ STEPPER_FUNCTIONS = ("symbeam_start", "symbeam_sample", "symbeam_step_sample", "
                      "symbeam_free_step_deflection")
 
 
+#: the sample outputs of :func:`stepper_functions`, in order (those of symbeam.codegen.CSV_OUTPUTS)
+SAMPLE_OUTPUTS = ("time", "wheel_position", "deflection", "bending_moment", "wheel_acceleration", "contact_force")
+
+
 def stepper_functions(system: System, steps: int, points, *, beta: float = 0.25, gamma: float = 0.5,
-                      solve: str = "auto") -> dict[str, ca.Function]:
+                      solve: str = "auto", outputs=SAMPLE_OUTPUTS) -> dict[str, ca.Function]:
     """The tabulated traversal as the pieces of a loop, for a C program to roll (``codegen_main.c``).
 
     A loop over these performs the floating-point operations of
@@ -443,12 +448,13 @@ def stepper_functions(system: System, steps: int, points, *, beta: float = 0.25,
     - ``symbeam_start``: p -> (z0, h, g_on, g_off, g_out_on, g_out_off): the initial state
       [0; 0; a0] (NaN unless acceleration = 0), the time step and every per-traversal constant;
     - ``symbeam_sample``: (z, column, t, g_out_on) -> the outputs of one sample with the axles
-      on the beam: time, wheel positions, deflection and bending moment at ``points``, wheel
-      accelerations, contact forces (the rows of :data:`symbeam.codegen.CSV_OUTPUTS`);
+      on the beam, one output each of ``outputs`` (a subsequence of :data:`SAMPLE_OUTPUTS`):
+      time, wheel positions, deflection and bending moment at ``points``, wheel accelerations,
+      contact forces; so that a loop can write each straight into its place in a history;
     - ``symbeam_step_sample``: (z, column, t, g_on, g_out_on) -> (z1, the outputs at z1): a
       step (1 .. N, column k of the table) and its sample in one call;
     - ``symbeam_restart``: (z, p) -> z with q'' = a(T+), every axle off the beam;
-    - ``symbeam_free_step_sample``: (z, t, g_off, g_out_off) -> (z1, outputs), the
+    - ``symbeam_free_step_sample``: (z, t, g_off, g_out_off) -> (z1, the outputs), the
       free-vibration steps after the exit;
     - ``symbeam_point_shapes``: p -> Phi (points x n), the deflection at the points is Phi q;
       ``symbeam_step_deflection``: (z, column, g_on, Phi) -> (z1, Phi q1) and
@@ -457,6 +463,10 @@ def stepper_functions(system: System, steps: int, points, *, beta: float = 0.25,
 
     The table itself is :func:`shape_table` (stacked per axle), t = k h.
     """
+    outputs = tuple(outputs)
+    if not outputs or any(o not in SAMPLE_OUTPUTS for o in outputs) or list(outputs) != sorted(
+            set(outputs), key=SAMPLE_OUTPUTS.index):
+        raise InputError("outputs", outputs, f"a non-empty subsequence of {SAMPLE_OUTPUTS}, in that order")
     if solve == "auto":
         solve = default_solve(system)
     parts = _parts(system, steps, beta, gamma, solve)
@@ -475,11 +485,15 @@ def stepper_functions(system: System, steps: int, points, *, beta: float = 0.25,
     fields = [system.field(x, q, p_s) for x in points]
     beam_rows = [ca.vertcat(*[v for v, _ in fields]), ca.vertcat(*[m for _, m in fields])]
 
-    def sample(s: System, extended: bool) -> tuple[ca.SX, ca.SX, ca.SX]:
+    def sample(s: System, extended: bool) -> tuple[list[ca.SX], ca.SX, ca.SX]:
         """(values, g, parts): the sample's outputs with their parameter-only parts taken out as g."""
         rows = _axle_rows(s, q, qd, qdd, ca.vertcat(p_s, column) if extended else p_s)
-        values, g, pieces = _split_parameters(ca.vertcat(t, position, *beam_rows, rows), p_s)
-        return ca.cse(ca.densify(values)), g, pieces
+        k = system.n_axles
+        every = dict(zip(SAMPLE_OUTPUTS, (t, position, *beam_rows, rows[:k], rows[k:])))
+        chosen = [ca.densify(every[o]) for o in outputs]
+        values, g, pieces = _split_parameters(ca.vertcat(*chosen), p_s)
+        values = ca.vertsplit(ca.cse(ca.densify(values)), list(np.cumsum([0] + [c.shape[0] for c in chosen])))
+        return values, g, pieces
 
     on_values, on_g, on_parts = sample(on, True)
     off_values, off_g, off_parts = sample(off, False)
@@ -488,23 +502,23 @@ def stepper_functions(system: System, steps: int, points, *, beta: float = 0.25,
     restart = ca.Function("symbeam_restart", [z, p_s], [ca.vertcat(z[:2 * n], parts.restart(q, qd, p_s))],
                           ["z", "p"], ["z_restart"])
     g_on, g_off = ca.SX.sym("g_on", unit_on.size1_in(2)), ca.SX.sym("g_off", unit_off.size1_in(2))
-    on_sample = ca.Function("on_sample", [z, column, t, on_g], [on_values])
-    off_sample = ca.Function("off_sample", [z, t, off_g], [off_values])
+    on_sample = ca.Function("on_sample", [z, column, t, on_g], on_values)
+    off_sample = ca.Function("off_sample", [z, t, off_g], off_values)
     z_on = unit_on(z, column, g_on)
     z_off = unit_off(z, 0, g_off)
     shapes = ca.densify(ca.jacobian(beam_rows[0], q))  # deflection = Phi q: Phi depends on p only
     phi = ca.SX.sym("phi", len(points), n)
     functions = {
         "symbeam_start": start,
-        "symbeam_sample": ca.Function("symbeam_sample", [z, column, t, on_g], [on_values],
-                                      ["z", "column", "t", "g_out_on"], ["values"]),
+        "symbeam_sample": ca.Function("symbeam_sample", [z, column, t, on_g], on_values,
+                                      ["z", "column", "t", "g_out_on"], list(outputs)),
         "symbeam_step_sample": ca.Function("symbeam_step_sample", [z, column, t, g_on, on_g],
-                                           [z_on, on_sample(z_on, column, t, on_g)],
-                                           ["z", "column", "t", "g_on", "g_out_on"], ["z1", "values"]),
+                                           [z_on, *on_sample(z_on, column, t, on_g)],
+                                           ["z", "column", "t", "g_on", "g_out_on"], ["z1", *outputs]),
         "symbeam_restart": restart,
         "symbeam_free_step_sample": ca.Function("symbeam_free_step_sample", [z, t, g_off, off_g],
-                                                [z_off, off_sample(z_off, t, off_g)],
-                                                ["z", "t", "g_off", "g_out_off"], ["z1", "values"]),
+                                                [z_off, *off_sample(z_off, t, off_g)],
+                                                ["z", "t", "g_off", "g_out_off"], ["z1", *outputs]),
         "symbeam_point_shapes": ca.Function("symbeam_point_shapes", [p_s], [shapes], ["p"], ["phi"]),
         "symbeam_step_deflection": ca.Function("symbeam_step_deflection", [z, column, g_on, phi],
                                                [z_on, phi @ z_on[:n]], ["z", "column", "g_on", "phi"],

@@ -14,6 +14,7 @@ file fast. Tests that need a C compiler skip, with the reason, when none is foun
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 
 import casadi as ca
@@ -146,10 +147,23 @@ def test_the_stepped_library_equals_the_response_function(tmp_path):
     trigger()
     for i, (name, b) in enumerate(zip(vm.name_out(), vm(p))):
         assert_close(results[i].reshape(np.asarray(b).shape, order="F"), b, f"fast {name} through f.buffer()")
+    # an output left out of the buffer (NULL result): the loop writes that one to scratch
+    buffer, trigger = fast.buffer()
+    buffer.set_arg(0, memoryview(args))
+    deflection = np.zeros(fast.nnz_out(2))
+    buffer.set_res(2, memoryview(deflection))
+    trigger()
+    assert_close(deflection.reshape(np.asarray(vm(p)[2]).shape, order="F"), vm(p)[2], "deflection alone")
+    # a subset of the outputs: a loop computing those only (in CSV order), reordered if asked
     picked = codegen.compiled_traversal(system, STEPS, points, outputs=("deflection", "time"), cache_dir=tmp_path,
                                         flags=FLAGS)
     assert picked.name_out() == ["deflection", "time"]
     assert_close(picked(p)[0], vm(p)[2], "picked deflection")
+    assert_close(picked(p)[1], vm(p)[0], "picked time")
+    subset = codegen.compiled_traversal(system, STEPS, points, outputs=("time", "contact_force"), cache_dir=tmp_path,
+                                        flags=FLAGS)
+    assert subset.name() == "symbeam_fast_response" and subset.name_out() == ["time", "contact_force"]
+    assert_close(subset(p)[1], vm(p)[5], "subset contact force")
     assert np.all(np.isnan(np.asarray(fast(system.parameters(acceleration=-1.0))[2])))
 
     speeds = [12.0, 31.0, 50.8]
@@ -445,6 +459,31 @@ def test_cli_codegen_refuses_sundials(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "solver.method" in err and "cannot write out as C code" in err
     assert not (tmp_path / "gen" / "traversal.c").exists()
+
+
+@needs_compiler
+def test_the_stepped_pieces_lose_their_null_tests_and_nothing_else(tmp_path):
+    """The generated step functions called by codegen_stepper.c read and write without NULL tests
+    (codegen._strip_guards); the response Function, which casadi may call with outputs left out,
+    keeps them."""
+    system = make_system("fixed-free", VEHICLES["full"])
+    paths = codegen.write_standalone(system, tmp_path, steps=STEPS, points=(7.62,), flags=FLAGS)
+    source = paths["source"].read_text()
+    pieces = ("symbeam_start", "symbeam_sample", "symbeam_step_sample", "symbeam_restart",
+              "symbeam_free_step_sample")
+    assert codegen._strip_guards(source, pieces) == (source, len(pieces))  # already stripped, all of them
+    fresh = tmp_path / "fresh"
+    fresh.mkdir()
+    from symbeam.integrate.tabulated import stepper_functions
+    stepper = stepper_functions(system, STEPS, (7.62,))
+    raw, _ = codegen._generate([stepper[k] for k in pieces], fresh, "raw")
+    stripped, count = codegen._strip_guards(raw.read_text(), pieces)
+    assert count == len(pieces)  # this CasADi's form is recognised (else the pieces stay guarded, only slower)
+    assert "arg[0]? arg[0]" in raw.read_text() and "? arg[" not in stripped and "]!=0) res[" not in stripped
+    # only the tests went: the same statements otherwise
+    unguarded = re.sub(r"arg\[(\d+)\]\? (arg\[\1\]\[\d+\]) : 0", r"\2", raw.read_text())
+    assert re.sub(r"if \(res\[\d+\]!=0\) ", "", unguarded) == stripped
+    assert "arg[0]? arg[0]" in source  # the response Function keeps its tests
 
 
 def test_codegen_main_source_is_packaged():
