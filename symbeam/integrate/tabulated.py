@@ -50,6 +50,7 @@ import numpy as np
 from ..basis import Basis, BeamSymbols
 from ..errors import InputError
 from ..system import System, build_system
+from .constant_factors import fold_constant_factors
 from .newmark import (
     SPLIT_LIMIT,
     _acceleration,
@@ -261,7 +262,11 @@ def _hoisted(step: ca.Function) -> tuple[ca.Function, ca.Function]:
     z1 = ca.substitute(core(z, e_t, g_c), ca.vertcat(g_c, g_p), g)
     values = ca.densify(ca.vertcat(e_c, parts))
     z1, values = invert_divisors(ca.Function("unit", [z, column, g], [z1]), 2, values)
-    unit = ca.Function("newmark_tabulated_step", [z, column, g], [ca.cse(z1)], ["z", "column", "g"], ["z1"])
+    # constant factors first (fold_constant_factors), then the new per-traversal products hoisted as well
+    z1 = fold_constant_factors(ca.Function("unit", [z, column, g], [z1]), [2])(z, column, g)
+    z1, g2, parts2 = _split_parameters(z1, g)
+    values = ca.densify(ca.substitute(parts2, g, values))
+    unit = ca.Function("newmark_tabulated_step", [z, column, g2], [ca.cse(z1)], ["z", "column", "g"], ["z1"])
     constants = ca.Function("newmark_constants", [h, p], [values], ["h", "p"], ["g"])
     return constants, unit
 
@@ -491,7 +496,8 @@ def stepper_functions(system: System, steps: int, points, *, beta: float = 0.25,
         k = system.n_axles
         every = dict(zip(SAMPLE_OUTPUTS, (t, position, *beam_rows, rows[:k], rows[k:])))
         chosen = [ca.densify(every[o]) for o in outputs]
-        values, g, pieces = _split_parameters(ca.vertcat(*chosen), p_s)
+        folded = fold_constant_factors(ca.Function("sample", [z, column, t, p_s], [ca.vertcat(*chosen)]), [3])
+        values, g, pieces = _split_parameters(folded(z, column, t, p_s), p_s)
         values = ca.vertsplit(ca.cse(ca.densify(values)), list(np.cumsum([0] + [c.shape[0] for c in chosen])))
         return values, g, pieces
 
