@@ -56,6 +56,7 @@ import casadi as ca
 import numpy as np
 
 from .errors import InputError, SolverError
+from .integrate.tabulated import SAMPLE_OUTPUTS
 from .system import System
 
 __all__ = ["CompilerWarning", "RESPONSE_OUTPUTS", "CSV_OUTPUTS", "DEFAULT_FLAGS", "CODEGEN_METHODS", "find_compiler",
@@ -66,8 +67,9 @@ __all__ = ["CompilerWarning", "RESPONSE_OUTPUTS", "CSV_OUTPUTS", "DEFAULT_FLAGS"
 #: every output :func:`response_function` can produce (rows: axles, output points or 1)
 RESPONSE_OUTPUTS = ("time", "wheel_position", "deflection", "bending_moment", "wheel_acceleration", "contact_force",
                     "deflection_min", "deflection_max")
-#: the outputs of ``response.csv`` (:mod:`symbeam.export`), in its column order
-CSV_OUTPUTS = ("time", "wheel_position", "deflection", "bending_moment", "wheel_acceleration", "contact_force")
+#: the outputs of ``response.csv`` (:mod:`symbeam.export`), in its column order: those the stepped
+#: loop samples (one definition, :data:`symbeam.integrate.tabulated.SAMPLE_OUTPUTS`)
+CSV_OUTPUTS = SAMPLE_OUTPUTS
 #: compiler flags of the shared library and the executable. ``-fno-math-errno`` lets the compiler
 #: merge repeated sin/cos/exp calls (it changes no result); ``-ffp-contract=off`` forbids fused
 #: multiply-adds, so the compiled code rounds exactly as CasADi's virtual machine does

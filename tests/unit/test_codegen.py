@@ -130,8 +130,6 @@ def test_the_stepped_library_equals_the_response_function(tmp_path):
     beam = Beam(**CANTILEVER, supports="fixed-free")
     system = build_system(beam, VEHICLES["full"], Motion(50.8, after_exit=0.02), modes=2)
     points = (3.81, 7.62)
-    from symbeam.integrate.tabulated import SAMPLE_OUTPUTS
-    assert SAMPLE_OUTPUTS == codegen.CSV_OUTPUTS  # the stepper's sample outputs are response.csv's, in order
     fast = codegen.compiled_traversal(system, STEPS, points, cache_dir=tmp_path, flags=FLAGS)
     assert fast.name() == "symbeam_fast_response"
     vm = codegen.response_function(system, STEPS, points)
