@@ -147,13 +147,10 @@ static int stepped_peaks(const double *p, double *low, double *high, const casad
 #if SB_WITH_RESPONSE
 CASADI_SYMBOL_EXPORT int symbeam_fast_response(const casadi_real **arg, casadi_real **res, casadi_int *iw,
                                                casadi_real *w, int mem) {
-    const double *p = arg[0];
-    casadi_real *histories[SB_N_OUTPUTS];
-    int o;
     (void)mem;
-    for (o = 0; o < SB_N_OUTPUTS; ++o) histories[o] = res[o];
-    /* the caller's arg[0] and res[0 .. n_out) stay as they are (a casadi buffer reuses them): scratch after */
-    return sb_stepped_values(p, histories, arg + 1, res + SB_N_OUTPUTS, iw, w) ? 1 : 0;
+    /* res[0 .. n_out) are the histories; the caller's arg[0] and res[0 .. n_out) stay as they are (a
+       casadi buffer reuses them): the loop's own pointers go after them */
+    return sb_stepped_values(arg[0], res, arg + 1, res + SB_N_OUTPUTS, iw, w) ? 1 : 0;
 }
 
 CASADI_SYMBOL_EXPORT casadi_int symbeam_fast_response_n_in(void) { return 1; }
