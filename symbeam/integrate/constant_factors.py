@@ -93,7 +93,7 @@ def fold_constant_factors(f: ca.Function, constant_inputs: Sequence[int]) -> ca.
                 r = (a[0] * b[0], None, k)
             elif a[1] is None or b[1] is None:
                 var = b if a[1] is None else a
-                r = (factor_of(a) * factor_of(b) if (a[0] is not None or b[0] is not None) else None, var[1], var[2])
+                r = (factor_of(a) * factor_of(b), var[1], var[2])  # the constant operand has a factor
             else:
                 r = (None if a[0] is None and b[0] is None else factor_of(a) * factor_of(b), a[1] * b[1], k)
         elif op in _UNARY_FACTOR and a[1] is not None:
