@@ -338,13 +338,21 @@ class _Parts:
     off_step: ca.Function  #: (z, t1, h, p) -> z1, every axle off the beam (t1 unused)
     init: ca.Function  #: (p, column) -> a0
     restart: ca.Function  #: (d, v, p) -> a(T+), every axle off the beam
+    #: the step in reduced coordinates (on, off the beam; :mod:`symbeam.integrate.reduced`), or None where
+    #: :func:`~symbeam.integrate.reduced.reduction_problem` finds a reason
+    reduced: tuple | None = None
 
     @functools.cached_property
     def on_unit(self) -> tuple[ca.Function, ca.Function]:
+        """(constants: (h, p) -> g, unit: (z, column, g) -> z1), reduced where possible."""
+        if self.reduced is not None:
+            return self.reduced[0].constants, self.reduced[0].unit
         return _hoisted(self.on_step)
 
     @functools.cached_property
     def off_unit(self) -> tuple[ca.Function, ca.Function]:
+        if self.reduced is not None:
+            return self.reduced[1].constants, self.reduced[1].unit
         return _hoisted(self.off_step)
 
 
@@ -368,8 +376,12 @@ def _parts(system: System, steps: int, beta: float, gamma: float, solve: str) ->
     d_s, v_s = ca.SX.sym("d", n), ca.SX.sym("v", n)
     restart = ca.Function("newmark_restart", [d_s, v_s, p_s], [_acceleration(off, 0, d_s, v_s, (0, 0), p_s, solve)],
                           ["d", "v", "p"], ["a"])
+    from .reduced import reduced_units, reduction_problem
+    reduced = None
+    if reduction_problem(system, solve) is None:
+        reduced = tuple(reduced_units(system, beta, gamma, on_beam) for on_beam in (True, False))
     parts = _Parts(table=table, on_step=on_step, off_step=step_function(off, beta, gamma, solve), init=init,
-                   restart=restart)
+                   restart=restart, reduced=reduced)
     system._functions[key] = parts
     return parts
 
@@ -466,6 +478,15 @@ def stepper_functions(system: System, steps: int, points, *, beta: float = 0.25,
       ``symbeam_free_step_deflection``: (z, g_off, Phi) -> (z1, Phi q1), for loops that need
       the deflection only (peaks over a sweep).
 
+    For a system with a reduced step (:mod:`symbeam.integrate.reduced`: the linear vehicles),
+    the step units are the reduced ones and the pieces also hold :data:`LOOP_FUNCTIONS`: the
+    per-mode kernels, on and off the beam (``symbeam_mode_pre``, ``symbeam_vehicle_step``,
+    ``symbeam_mode_post`` and ``symbeam_free_...``), which the C loop rolls over the modes, and
+    ``symbeam_loop_sample``: (t, field, wheel accelerations, contact forces, g) -> the outputs,
+    where field are the requested rows of [deflection; bending moment] at the points, summed by
+    the loop from the coefficients at the end of g_out (rows x modes, column-major) and the new
+    modal displacements. The wheel's outputs then come from the step's own solve.
+
     The table itself is :func:`shape_table` (stacked per axle), t = k h.
     """
     outputs = tuple(outputs)
@@ -476,7 +497,8 @@ def stepper_functions(system: System, steps: int, points, *, beta: float = 0.25,
         solve = default_solve(system)
     parts = _parts(system, steps, beta, gamma, solve)
     on, off = tabulated_systems(system)
-    n, n_p = system.n_dof, system.p.shape[0]
+    reduced = parts.reduced
+    n, n_p, k = system.n_dof, system.p.shape[0], system.n_axles
     p_s = ca.SX.sym("p", n_p)
     column = ca.SX.sym("column", parts.table.shape[0])
     z = ca.SX.sym("z", 3 * n)
@@ -489,48 +511,118 @@ def stepper_functions(system: System, steps: int, points, *, beta: float = 0.25,
     position = _positions(system)(t, p_s)
     fields = [system.field(x, q, p_s) for x in points]
     beam_rows = [ca.vertcat(*[v for v, _ in fields]), ca.vertcat(*[m for _, m in fields])]
+    wheel = ("wheel_acceleration", "contact_force")
 
-    def sample(s: System, extended: bool) -> tuple[list[ca.SX], ca.SX, ca.SX]:
-        """(values, g, parts): the sample's outputs with their parameter-only parts taken out as g."""
-        rows = _axle_rows(s, q, qd, qdd, ca.vertcat(p_s, column) if extended else p_s)
-        k = system.n_axles
-        every = dict(zip(SAMPLE_OUTPUTS, (t, position, *beam_rows, rows[:k], rows[k:])))
-        chosen = [ca.densify(every[o]) for o in outputs]
+    def sample(s: System, extended: bool) -> tuple[ca.Function, ca.SX]:
+        """(z, column, t, g) -> the outputs computed from the state z; and g's values (of p).
+
+        With the reduced step, the wheel's outputs are not among them (they come from the step).
+        """
+        every = dict(zip(SAMPLE_OUTPUTS[:4], (t, position, *beam_rows)))
+        if reduced is None:
+            rows = _axle_rows(s, q, qd, qdd, ca.vertcat(p_s, column) if extended else p_s)
+            every.update(zip(wheel, (rows[:k], rows[k:])))
+        chosen = [ca.densify(every[o]) for o in outputs if o in every]
         folded = fold_constant_factors(ca.Function("sample", [z, column, t, p_s], [ca.vertcat(*chosen)]), [3])
         values, g, pieces = _split_parameters(folded(z, column, t, p_s), p_s)
         values = ca.vertsplit(ca.cse(ca.densify(values)), list(np.cumsum([0] + [c.shape[0] for c in chosen])))
-        return values, g, pieces
+        return ca.Function("state_sample", [z, column, t, g], values), pieces
 
-    on_values, on_g, on_parts = sample(on, True)
-    off_values, off_g, off_parts = sample(off, False)
+    on_state, on_parts = sample(on, True)
+    off_state, off_parts = sample(off, False)
+    loop: dict[str, ca.Function] = {}
+    if reduced is not None:
+        # the wheel's outputs come from the reduced step: g_out = [the state sample's g; theirs; the loop's]
+        n_on, n_wheel_on = on_state.size1_in(3), reduced[0].sample_constants.size1_out(0)
+        loop, extra = _loop_sample(system, outputs, points, beam_rows, position, q, t, p_s)
+        on_parts = ca.vertcat(on_parts, reduced[0].sample_constants(p_s), extra)
+        off_parts = ca.vertcat(off_parts, reduced[1].sample_constants(p_s), extra)
+        loop.update({f.name(): f for r in reduced for f in r.kernels.values()})
+    loops = reduced is not None and reduced[0].unit.is_a("MXFunction")
+    sym = ca.MX.sym if loops else ca.SX.sym  # MX: the reduced step's vector loops stay loops
+    z_x, column_x, t_x = sym("z", 3 * n), sym("column", parts.table.shape[0]), sym("t")
+    g_on, g_off = sym("g_on", unit_on.size1_in(2)), sym("g_off", unit_off.size1_in(2))
+    out_on, out_off = sym("g_out_on", on_parts.shape[0]), sym("g_out_off", off_parts.shape[0])
+
+    def arranged(state: list, wheel_values=()) -> list:
+        """The outputs in ``outputs`` order from the state sample's and (reduced) the step's wheel values."""
+        values = dict(zip([o for o in outputs if o not in wheel or reduced is None], state))
+        values.update(zip(wheel, wheel_values))
+        return [values[o] for o in outputs]
+
+    def at_state(state_fn: ca.Function, x, col, g_out):
+        return state_fn(x, col, t_x, g_out[:state_fn.size1_in(3)]) if state_fn.n_out() > 1 else \
+            [state_fn(x, col, t_x, g_out[:state_fn.size1_in(3)])]
+
+    if reduced is None:
+        first = arranged(at_state(on_state, z_x, column_x, out_on))
+        z_on = unit_on(z_x, column_x, g_on)
+        on_step = [z_on, *arranged(at_state(on_state, z_on, column_x, out_on))]
+        z_off = unit_off(z_x, 0, g_off)
+        off_step = [z_off, *arranged(at_state(off_state, z_off, 0, out_off))]
+    else:
+        first = arranged(at_state(on_state, z_x, column_x, out_on),
+                         reduced[0].state_outputs(z_x, column_x, out_on[n_on:n_on + n_wheel_on]))
+        z_on, *wheel_on = reduced[0].unit_outputs(z_x, column_x, g_on)
+        on_step = [z_on, *arranged(at_state(on_state, z_on, column_x, out_on), wheel_on)]
+        z_off, *wheel_off = reduced[1].unit_outputs(z_x, 0, g_off)
+        off_step = [z_off, *arranged(at_state(off_state, z_off, 0, out_off), wheel_off)]
     start = ca.Function("symbeam_start", [p_s], [z0, h, g_on_fn(h, p_s), g_off_fn(h, p_s), on_parts, off_parts],
                         ["p"], ["z0", "h", "g_on", "g_off", "g_out_on", "g_out_off"])
     restart = ca.Function("symbeam_restart", [z, p_s], [ca.vertcat(z[:2 * n], parts.restart(q, qd, p_s))],
                           ["z", "p"], ["z_restart"])
-    g_on, g_off = ca.SX.sym("g_on", unit_on.size1_in(2)), ca.SX.sym("g_off", unit_off.size1_in(2))
-    on_sample = ca.Function("on_sample", [z, column, t, on_g], on_values)
-    off_sample = ca.Function("off_sample", [z, t, off_g], off_values)
-    z_on = unit_on(z, column, g_on)
-    z_off = unit_off(z, 0, g_off)
     shapes = ca.densify(ca.jacobian(beam_rows[0], q))  # deflection = Phi q: Phi depends on p only
-    phi = ca.SX.sym("phi", len(points), n)
+    phi = sym("phi", len(points), n)
+    z_on_d, z_off_d = unit_on(z_x, column_x, g_on), unit_off(z_x, 0, g_off)
     functions = {
         "symbeam_start": start,
-        "symbeam_sample": ca.Function("symbeam_sample", [z, column, t, on_g], on_values,
+        "symbeam_sample": ca.Function("symbeam_sample", [z_x, column_x, t_x, out_on], first,
                                       ["z", "column", "t", "g_out_on"], list(outputs)),
-        "symbeam_step_sample": ca.Function("symbeam_step_sample", [z, column, t, g_on, on_g],
-                                           [z_on, *on_sample(z_on, column, t, on_g)],
+        "symbeam_step_sample": ca.Function("symbeam_step_sample", [z_x, column_x, t_x, g_on, out_on], on_step,
                                            ["z", "column", "t", "g_on", "g_out_on"], ["z1", *outputs]),
         "symbeam_restart": restart,
-        "symbeam_free_step_sample": ca.Function("symbeam_free_step_sample", [z, t, g_off, off_g],
-                                                [z_off, *off_sample(z_off, t, off_g)],
+        "symbeam_free_step_sample": ca.Function("symbeam_free_step_sample", [z_x, t_x, g_off, out_off], off_step,
                                                 ["z", "t", "g_off", "g_out_off"], ["z1", *outputs]),
         "symbeam_point_shapes": ca.Function("symbeam_point_shapes", [p_s], [shapes], ["p"], ["phi"]),
-        "symbeam_step_deflection": ca.Function("symbeam_step_deflection", [z, column, g_on, phi],
-                                               [z_on, phi @ z_on[:n]], ["z", "column", "g_on", "phi"],
+        "symbeam_step_deflection": ca.Function("symbeam_step_deflection", [z_x, column_x, g_on, phi],
+                                               [z_on_d, ca.mtimes(phi, z_on_d[:n])], ["z", "column", "g_on", "phi"],
                                                ["z1", "deflection"]),
-        "symbeam_free_step_deflection": ca.Function("symbeam_free_step_deflection", [z, g_off, phi],
-                                                    [z_off, phi @ z_off[:n]], ["z", "g_off", "phi"],
+        "symbeam_free_step_deflection": ca.Function("symbeam_free_step_deflection", [z_x, g_off, phi],
+                                                    [z_off_d, ca.mtimes(phi, z_off_d[:n])], ["z", "g_off", "phi"],
                                                     ["z1", "deflection"]),
     }
-    return {name: functions[name] for name in STEPPER_FUNCTIONS}
+    functions.update(loop)
+    return {name: functions[name] for name in STEPPER_FUNCTIONS + (LOOP_FUNCTIONS if loop else ())}
+
+
+def _loop_sample(system: System, outputs: tuple, points, beam_rows: list, position: ca.SX, q: ca.SX, t: ca.SX,
+                 p_s: ca.SX) -> tuple[dict[str, ca.Function], ca.SX]:
+    """({"symbeam_loop_sample": f}, its constants (of p)) for the loop over the modes (codegen_stepper.c).
+
+    f: (t, field, acceleration, contact force, g) -> the outputs, field the requested rows of
+    [deflection; bending moment] at the points, which the loop sums mode by mode as
+    field = C d with C (rows x modes, column-major) the first part of the constants.
+    """
+    nb, k = system.n_beam, system.n_axles
+    chosen = [r for r, name in zip(beam_rows, ("deflection", "bending_moment")) if name in outputs]
+    rows = sum(r.shape[0] for r in chosen)
+    coefficients = ca.densify(ca.jacobian(ca.vertcat(*chosen), q[:nb])) if rows else ca.SX(0, nb)
+    if ca.depends_on(coefficients, q):  # pragma: no cover - the field is linear in the modal coordinates
+        raise RuntimeError("the deflection and bending moment are not linear in q")
+    field, acc, force = ca.SX.sym("field", rows), ca.SX.sym("acceleration", k), ca.SX.sym("contact_force", k)
+    where, g, parts = _split_parameters(position, p_s)
+    every = {"time": t, "wheel_position": ca.densify(where), "wheel_acceleration": acc, "contact_force": force}
+    at = 0
+    for name in ("deflection", "bending_moment"):
+        if name in outputs:
+            every[name] = field[at:at + len(points)]
+            at += len(points)
+    f = ca.Function("symbeam_loop_sample", [t, field, acc, force, g], [every[o] for o in outputs],
+                    ["t", "field", "wheel_acceleration_in", "contact_force_in", "g"], list(outputs))
+    return {f.name(): f}, ca.vertcat(ca.vec(coefficients), parts)
+
+
+#: the extra pieces of :func:`stepper_functions` for a system with a reduced step: the per-mode kernels
+#: (on and off the beam) and the sample, which codegen_stepper.c rolls over the modes
+LOOP_FUNCTIONS = ("symbeam_mode_pre", "symbeam_vehicle_step", "symbeam_mode_post", "symbeam_free_mode_pre",
+                  "symbeam_free_vehicle_step", "symbeam_free_mode_post", "symbeam_loop_sample")

@@ -1,0 +1,156 @@
+"""The tabulated step in reduced coordinates (symbeam.integrate.reduced).
+
+Checked against the full step (the Newmark step of the full system's AD equations, with the
+shapes tabulated: symbeam.integrate.tabulated._hoisted), for every linear vehicle type, on the
+three supports, with free vibration after the exit; the model's identity check must catch a
+wrong coupling; what cannot be reduced is named and keeps the full step.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import casadi as ca
+import numpy as np
+import pytest
+from test_tabulated import VEHICLES, make_system
+from unit_helpers import assert_close
+
+from symbeam import Beam, Motion, MovingForce, MovingMass, build_system
+from symbeam.integrate import reduced, tabulated
+
+LINEAR = ["force", "local", "full", "sprung-linear", "two-mass"]
+
+
+def traversal(system, steps: int, after: int, units) -> ca.Function:
+    """p -> [z_1 .. z_N+after] with the given (on, off) units (constants, unit), as tabulated_newmark_function."""
+    parts = tabulated._parts(system, steps, 0.25, 0.5, "structured")
+    p = ca.MX.sym("p", system.p.shape[0])
+    h = tabulated._constant_speed_time(system)(p) / steps
+    z0 = tabulated._initial_state(system, parts, p)
+    (g_on, on), (g_off, off) = units
+    states = on.mapaccum(steps)(z0, ca.DM(parts.table[:, 1:]), g_on(h, p))
+    n = system.n_dof
+    z_exit = states[:, -1]
+    z_free = ca.vertcat(z_exit[:2 * n], parts.restart(z_exit[:n], z_exit[n:2 * n], p))
+    free = off.mapaccum(after)(z_free, ca.DM.zeros(1, after), g_off(h, p))
+    return ca.Function("traversal", [p], [ca.horzcat(states, free)])
+
+
+@pytest.mark.parametrize("vehicle", LINEAR)
+@pytest.mark.parametrize("supports", ["fixed-free", "pinned-pinned", "free-fixed"])
+def test_the_reduced_step_is_the_full_step(supports, vehicle):
+    system = make_system(supports, vehicle, modes=5, after_exit=0.03)
+    assert reduced.reduction_problem(system) is None
+    steps, after = 150, 30
+    parts = tabulated._parts(system, steps, 0.25, 0.5, "structured")
+    assert parts.reduced is not None
+    full = traversal(system, steps, after, (tabulated._hoisted(parts.on_step), tabulated._hoisted(parts.off_step)))
+    mine = traversal(system, steps, after, (parts.on_unit, parts.off_unit))
+    assert parts.on_unit[1].name() == "newmark_reduced_step"
+    p = system.parameters(speed=41.0, youngs_modulus=1.9e11)
+    a, b = np.asarray(mine(p)), np.asarray(full(p))
+    n = system.n_dof
+    # the stiff contact spring (1e9 N/m) amplifies rounding in the accelerations: 1.5e-13 measured
+    # (pinned-pinned); the full step and the dense LU solve differ by 1e-10 there
+    rtol = 1e-11 if vehicle == "sprung-linear" else 1e-12
+    for i, name in enumerate(("q", "qd", "qdd")):
+        assert_close(a[i * n:(i + 1) * n], b[i * n:(i + 1) * n], f"{supports} {vehicle} {name}", rtol)
+
+
+@pytest.mark.parametrize("vehicle", ["full", "two-mass"])
+def test_the_wheel_outputs_of_the_step_are_the_systems(vehicle):
+    """The step's own wheel acceleration and contact force at z1 equal the full system's at z1."""
+    system = make_system("pinned-pinned", vehicle, modes=4)
+    steps = 60
+    parts = tabulated._parts(system, steps, 0.25, 0.5, "structured")
+    on_units = parts.reduced[0]
+    on, _ = tabulated.tabulated_systems(system)
+    p = system.parameters(speed=44.0)
+    h = float(tabulated._constant_speed_time(system)(p)) / steps
+    g = on_units.constants(h, p)
+    rng = np.random.default_rng(3)
+    n = system.n_dof
+    z = np.concatenate([rng.standard_normal(n) * 1e-3, rng.standard_normal(n) * 1e-2, rng.standard_normal(n)])
+    column = parts.table[:, 17]
+    z1, acc, force = (np.asarray(v).ravel() for v in on_units.unit_outputs(z, column, g))
+    args = (z1[:n], z1[n:2 * n], z1[2 * n:], np.concatenate([p, column]))
+    for name, mine in (("acceleration", acc), ("contact_force", force)):
+        expected = ca.Function("f", [on.q, on.qd, on.qdd, on.p], [reduced._stacked(on, name)])(*args)
+        assert_close(mine, np.asarray(expected).ravel(), name, 1e-12)
+    # and at a state (the first sample)
+    g_s = on_units.sample_constants(p)
+    for mine, name in zip(on_units.state_outputs(z, column, g_s), ("acceleration", "contact_force")):
+        expected = ca.Function("f", [on.q, on.qd, on.qdd, on.p], [reduced._stacked(on, name)])(
+            z[:n], z[n:2 * n], z[2 * n:], np.concatenate([p, column]))
+        assert_close(np.asarray(mine).ravel(), np.asarray(expected).ravel(), f"{name} at a state", 1e-12)
+
+
+def test_the_kernels_rolled_by_hand_are_the_unit():
+    """The unit is mode_pre for each mode, the sums added in mode order, vehicle_step, mode_post: what the
+    C loop does. Rolled here with numbers, mode by mode, it gives the unit's z1 to the last bit."""
+    system = make_system("fixed-free", "two-mass", modes=5)
+    parts = tabulated._parts(system, 40, 0.25, 0.5, "structured")
+    units = parts.reduced[0]
+    pre, vehicle, post = (units.kernels[k] for k in ("mode_pre", "vehicle_step", "mode_post"))
+    p = system.defaults
+    h = float(tabulated._constant_speed_time(system)(p)) / 40
+    g = np.asarray(units.constants(h, p)).ravel()
+    nb, n = system.n_beam, system.n_dof
+    rng = np.random.default_rng(7)
+    z = np.concatenate([rng.standard_normal(n) * 1e-3, rng.standard_normal(n) * 1e-2, rng.standard_normal(n)])
+    column = parts.table[:, 9]
+    sums, per_mode = None, []
+    for j in range(nb):
+        tables = column[j::nb][:3]  # T0, T1, T2 of mode j (one axle)
+        out = pre(z[j], z[n + j], z[2 * n + j], *tables, g[j], g[nb + j], g[2 * nb + j], g[3 * nb:3 * nb + 3])
+        per_mode.append(out[:4])
+        sums = np.asarray(out[4]) if sums is None else sums + np.asarray(out[4])
+    own = np.concatenate([z[nb:n], z[n + nb:2 * n], z[2 * n + nb:]])
+    forces, zv1, _, _ = vehicle(sums, own, g[3 * nb:])
+    beam = np.array([[float(v) for v in post(*values, forces, g[3 * nb + 3:3 * nb + 5])] for values in per_mode])
+    zv1 = np.asarray(zv1).ravel()
+    m = n - nb
+    expected = np.concatenate([np.concatenate([beam[:, i], zv1[i * m:(i + 1) * m]]) for i in range(3)])
+    assert np.array_equal(np.asarray(units.unit(z, column, g)).ravel(), expected)
+
+
+def test_the_identity_check_catches_a_wrong_coupling():
+    system = make_system("fixed-free", "full", modes=4)
+    model = reduced.reduced_model(system)
+    assert reduced._identity_error(system, model) < 1e-14
+    # a contact force off by one part in a million: the check sees it
+    rq, rqd, rqdd, w, wd, wdd, p = model.on.sx_in()
+    f, rows, acc = model.on(rq, rqd, rqdd, w, wd, wdd, p)
+    wrong = ca.Function("wrong", [rq, rqd, rqdd, w, wd, wdd, p], [f * (1 + 1e-6), rows, acc])
+    assert reduced._identity_error(system, dataclasses.replace(model, on=wrong)) > 1e-7
+    system._functions["reduced_identity_error"] = 1e-7  # as if the check had found it
+    problem = reduced.reduction_problem(system)
+    assert problem is not None and "differ" in problem
+
+
+def test_what_cannot_be_reduced_is_named_and_keeps_the_full_step():
+    hertz = make_system("fixed-free", "sprung-hertz-separating", modes=3)
+    assert "nonlinear" in reduced.reduction_problem(hertz)
+    assert tabulated._parts(hertz, 20, 0.25, 0.5, "structured").reduced is None
+    assert "dense" in reduced.reduction_problem(make_system("fixed-free", "full", modes=3), "dense")
+    accelerating = build_system(Beam(7.62, 2.07e11, 4.58e-5, 46.0, "fixed-free"), MovingMass(2629.0, "full"),
+                                Motion(40.0, acceleration=2.0), modes=3)
+    assert "constant speed" in reduced.reduction_problem(accelerating)
+
+
+def test_two_axles_at_one_point():
+    """Two coincident axles, one without inertia: two forces in the scalar solve (a 2 x 2 system)."""
+    beam = Beam(7.62, 2.07e11, 4.58e-5, 46.0, "pinned-pinned", damping_ratio=0.03)
+    system = build_system(beam, [MovingMass(1500.0, "full"), MovingForce(8000.0)], Motion(40.0, after_exit=0.02),
+                          modes=4)
+    assert reduced.reduction_problem(system) is None
+    parts = tabulated._parts(system, 100, 0.25, 0.5, "structured")
+    full = traversal(system, 100, 20, (tabulated._hoisted(parts.on_step), tabulated._hoisted(parts.off_step)))
+    mine = traversal(system, 100, 20, (parts.on_unit, parts.off_unit))
+    p = system.parameters(speed=55.0)
+    assert_close(mine(p), full(p), "two axles: z", 1e-12)
+
+
+def test_the_reduced_vehicles_cover_the_test_vehicles():
+    assert set(LINEAR) | {"sprung-hertz-separating"} == set(VEHICLES)
