@@ -8,7 +8,9 @@
  * symbeam_free_step_deflection; see stepper_functions) and the header SB_STEPPER_HEADER with the
  * sizes and the shape table. This file rolls them. It performs the floating-point operations of
  * the generated symbeam_response (the same step units and constants), so the two agree to
- * rounding; it exports
+ * rounding. For a system with a reduced step (symbeam.integrate.reduced, SB_MODE_LOOP), it rolls
+ * the generated per-mode kernels (included from SB_KERNELS, static here so that they inline) in
+ * loops over the modes instead: code whose size does not grow with the number of modes. It exports
  *
  *   sb_stepped_values(p, histories, ...) every sample's outputs (those of symbeam_response)
  *   symbeam_fast_response               CasADi's C API, the signature (names, shapes) of symbeam_response
@@ -26,6 +28,74 @@
 #include SB_STEPPER_HEADER
 
 typedef int (*sb_function)(const casadi_real **, casadi_real **, casadi_int *, casadi_real *, int);
+
+#if SB_MODE_LOOP
+/* The reduced step (symbeam.integrate.reduced): its per-mode kernels, generated, static here so that they
+   inline into the loops over the modes below. */
+#include SB_KERNELS
+
+#define SB_MAX_NT (SB_NT_ON > SB_NT_OFF ? SB_NT_ON : SB_NT_OFF)
+
+/* One step z -> z1 of the reduced model, every axle on the beam (on = 1, table column col) or off it:
+   for each mode the kernel mode_pre (predictors, its terms of the sums), the sums added mode by mode;
+   vehicle_step on the sums (the contact forces F and the vehicle's own coordinates); for each mode
+   mode_post (its state at t + h). Also at t + h: the wheels' accelerations acc and contact forces
+   force (SB_NAXLES each) and field[r] = sum_j coef[j rows + r] d_j, r < rows. The same operations, in
+   the same order, as the reduced unit the virtual machine rolls. 0 on success. */
+static inline int loop_step(const int on, const double *z, const double *col, const double *g, double *z1,
+                            double *acc, double *force, const double *coef, const int rows, double *field,
+                            casadi_int *iw, casadi_real *w) {
+    double scratch[(3 + SB_NAXLES) * SB_NB], sums[SB_MAX_NT + 1], terms[SB_MAX_NT + 1], forces[SB_NAXLES],
+        zv[3 * SB_NVEH + 1], zv1[3 * SB_NVEH + 1];
+    /* the kernels' pointers: local, so that the compiler sees through them once the kernels are inlined */
+    const casadi_real *arg[8 + 3 * SB_NAXLES];
+    casadi_real *res[5 + SB_NAXLES];
+    const int axles = on ? SB_NAXLES : 0, n_terms = on ? SB_NT_ON : SB_NT_OFF, width = 3 + axles;
+    int i, j, r;
+    for (i = 0; i < n_terms; ++i) sums[i] = 0.0;
+    for (j = 0; j < SB_NB; ++j) {
+        double *mode = scratch + width * j; /* d~, v~, x, T0_a / s */
+        int a = 0;
+        arg[a++] = z + j;
+        arg[a++] = z + SB_NDOF + j;
+        arg[a++] = z + 2 * SB_NDOF + j;
+        for (i = 0; i < 3 * axles; ++i) arg[a++] = col + (size_t)i * SB_NB + j;
+        arg[a++] = g + j;
+        arg[a++] = g + SB_NB + j;
+        arg[a++] = g + 2 * SB_NB + j;
+        arg[a++] = g + 3 * SB_NB;
+        for (i = 0; i < width; ++i) res[i] = mode + i;
+        res[width] = terms;
+        if (on ? symbeam_mode_pre(arg, res, iw, w, 0) : symbeam_free_mode_pre(arg, res, iw, w, 0)) return -1;
+        for (i = 0; i < n_terms; ++i) sums[i] += terms[i];
+    }
+    for (i = 0; i < 3; ++i)
+        for (r = 0; r < SB_NVEH; ++r) zv[i * SB_NVEH + r] = z[i * SB_NDOF + SB_NB + r];
+    arg[0] = sums;
+    arg[1] = zv;
+    arg[2] = g + 3 * SB_NB;
+    res[0] = forces;
+    res[1] = zv1;
+    res[2] = acc;
+    res[3] = force;
+    if (on ? symbeam_vehicle_step(arg, res, iw, w, 0) : symbeam_free_vehicle_step(arg, res, iw, w, 0)) return -1;
+    for (i = 0; i < 3; ++i)
+        for (r = 0; r < SB_NVEH; ++r) z1[i * SB_NDOF + SB_NB + r] = zv1[i * SB_NVEH + r];
+    for (r = 0; r < rows; ++r) field[r] = 0.0;
+    for (j = 0; j < SB_NB; ++j) {
+        double *mode = scratch + width * j;
+        for (i = 0; i < width; ++i) arg[i] = mode + i;
+        arg[width] = forces;
+        arg[width + 1] = g + 3 * SB_NB + 3;
+        res[0] = z1 + j;
+        res[1] = z1 + SB_NDOF + j;
+        res[2] = z1 + 2 * SB_NDOF + j;
+        if (on ? symbeam_mode_post(arg, res, iw, w, 0) : symbeam_free_mode_post(arg, res, iw, w, 0)) return -1;
+        for (r = 0; r < rows; ++r) field[r] += coef[(size_t)j * rows + r] * z1[j];
+    }
+    return 0;
+}
+#endif
 
 /* Call a generated function with up to five inputs and six outputs. The generated pieces read
    every input and write every output without testing the pointers for NULL (symbeam strips
@@ -77,6 +147,28 @@ int sb_stepped_values(const double *p, casadi_real *const *histories, const casa
     arg[0] = z; arg[1] = sb_table; arg[2] = &t; arg[3] = out_on;
     next_sample(res, 0, at, stride);
     if (symbeam_sample(arg, res, iw, w, 0)) return -1;
+#if SB_MODE_LOOP
+    {
+        double acc[SB_NAXLES], force[SB_NAXLES], field[SB_NFIELD + 1];
+        for (k = 1; k <= SB_STEPS + SB_AFTER_EXIT_STEPS; ++k) {
+            const int on = k <= SB_STEPS;
+            if (k == SB_STEPS + 1) { /* the exit: q'' = a(T+), every axle off the beam */
+                if (call(symbeam_restart, arg, res, iw, w, z, p, 0, 0, 0, z1, 0, 0, 0, 0, 0)) return -1;
+                swap = z; z = z1; z1 = swap;
+            }
+            t = h * (double)k;
+            if (on ? loop_step(1, z, sb_table + (size_t)k * SB_NCOL, g_on, z1, acc, force, out_on + SB_FIELD_AT_ON,
+                               SB_NFIELD, field, iw, w)
+                   : loop_step(0, z, sb_table, g_off, z1, acc, force, out_off + SB_FIELD_AT_OFF, SB_NFIELD, field,
+                               iw, w)) return -1;
+            arg[0] = &t; arg[1] = field; arg[2] = acc; arg[3] = force;
+            arg[4] = on ? out_on + SB_LOOP_AT_ON : out_off + SB_LOOP_AT_OFF;
+            next_sample(res, 0, at, stride);
+            if (symbeam_loop_sample(arg, res, iw, w, 0)) return -1;
+            swap = z; z = z1; z1 = swap;
+        }
+    }
+#else
     for (k = 1; k <= SB_STEPS; ++k) {
         t = h * (double)k;
         arg[0] = z; arg[1] = sb_table + (size_t)k * SB_NCOL; arg[2] = &t; arg[3] = g_on; arg[4] = out_on;
@@ -97,6 +189,7 @@ int sb_stepped_values(const double *p, casadi_real *const *histories, const casa
         if (symbeam_free_step_sample(arg, res, iw, w, 0)) return -1;
         swap = z; z = z1; z1 = swap;
     }
+#endif
     return 0;
 }
 #endif
@@ -120,6 +213,16 @@ static int stepped_peaks(const double *p, double *low, double *high, const casad
             if (call(symbeam_restart, arg, res, iw, w, z, p, 0, 0, 0, z1, 0, 0, 0, 0, 0)) return -1;
             swap = z; z = z1; z1 = swap;
         }
+#if SB_MODE_LOOP
+        {
+            double acc[SB_NAXLES], force[SB_NAXLES];
+            /* phi is points x SB_NZ / 3, column-major: mode j's values at phi + j SB_N_POINTS */
+            if (k <= SB_STEPS ? loop_step(1, z, sb_table + (size_t)k * SB_NCOL, g_on, z1, acc, force, phi,
+                                          SB_N_POINTS, v, iw, w)
+                              : loop_step(0, z, sb_table, g_off, z1, acc, force, phi, SB_N_POINTS, v, iw, w))
+                return -1;
+        }
+#else
         if (k <= SB_STEPS) {
             if (call(symbeam_step_deflection, arg, res, iw, w, z, sb_table + (size_t)k * SB_NCOL, g_on, phi, 0,
                      z1, v, 0, 0, 0, 0)) return -1;
@@ -127,6 +230,7 @@ static int stepped_peaks(const double *p, double *low, double *high, const casad
             if (call(symbeam_free_step_deflection, arg, res, iw, w, z, g_off, phi, 0, 0, z1, v, 0, 0, 0, 0))
                 return -1;
         }
+#endif
         swap = z; z = z1; z1 = swap;
         for (j = 0; j < SB_N_POINTS; ++j) {
             /* fmin/fmax as CasADi's mmin/mmax: a NaN operand is dropped, so propagate it by hand */

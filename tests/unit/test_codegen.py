@@ -462,20 +462,25 @@ def test_cli_codegen_refuses_sundials(tmp_path, capsys):
 
 
 @needs_compiler
-def test_the_stepped_pieces_lose_their_null_tests_and_nothing_else(tmp_path):
+@pytest.mark.parametrize("vehicle", ["full", "sprung-hertz-separating"])
+def test_the_stepped_pieces_lose_their_null_tests_and_nothing_else(tmp_path, vehicle):
     """The generated step functions called by codegen_stepper.c read and write without NULL tests
     (codegen._strip_guards); the response Function, which casadi may call with outputs left out,
-    keeps them."""
-    system = make_system("fixed-free", VEHICLES["full"])
+    keeps them. A moving mass has a reduced step: its per-mode kernels go into an include file,
+    unguarded and static (inlined into the loop); the Hertzian wheel keeps the full step."""
+    from symbeam.vehicles import SprungWheel
+    hertz = SprungWheel(2629.0, "hertz", hertz_coefficient=1e11, separation=True)
+    system = make_system("fixed-free", VEHICLES[vehicle] if vehicle in VEHICLES else hertz)
     paths = codegen.write_standalone(system, tmp_path, steps=STEPS, points=(7.62,), flags=FLAGS)
     source = paths["source"].read_text()
-    pieces = ("symbeam_start", "symbeam_sample", "symbeam_step_sample", "symbeam_restart",
-              "symbeam_free_step_sample")
+    from symbeam.integrate.tabulated import stepper_functions
+    stepper = stepper_functions(system, STEPS, (7.62,))
+    compiled, kernels = codegen._stepper_pieces(stepper, True, False)
+    pieces = tuple(compiled)
+    assert ("symbeam_step_sample" in pieces) == (vehicle != "full") and bool(kernels) == (vehicle == "full")
     assert codegen._strip_guards(source, pieces) == (source, len(pieces))  # already stripped, all of them
     fresh = tmp_path / "fresh"
     fresh.mkdir()
-    from symbeam.integrate.tabulated import stepper_functions
-    stepper = stepper_functions(system, STEPS, (7.62,))
     raw, _ = codegen._generate([stepper[k] for k in pieces], fresh, "raw")
     stripped, count = codegen._strip_guards(raw.read_text(), pieces)
     assert count == len(pieces)  # this CasADi's form is recognised (else the pieces stay guarded, only slower)
@@ -484,6 +489,13 @@ def test_the_stepped_pieces_lose_their_null_tests_and_nothing_else(tmp_path):
     unguarded = re.sub(r"arg\[(\d+)\]\? (arg\[\1\]\[\d+\]) : 0", r"\2", raw.read_text())
     assert re.sub(r"if \(res\[\d+\]!=0\) ", "", unguarded) == stripped
     assert "arg[0]? arg[0]" in source  # the response Function keeps its tests
+    if kernels:
+        text = paths["kernels"].read_text()
+        assert all(f"static int {f.name()}(const casadi_real** arg" in text for f in kernels)
+        assert "? arg[" not in text and "]!=0) res[" not in text
+        # nothing is defined with external linkage (a second copy would clash, and it would not inline)
+        assert not re.search(r"^(?:CASADI_SYMBOL_EXPORT )?(?:int|void|casadi_int|casadi_real) \w+\(", text, re.M)
+        assert "#define static" not in text
 
 
 def test_codegen_main_source_is_packaged():
