@@ -334,7 +334,7 @@ class ReducedUnits:
     loop of ``codegen_stepper.c`` does with the same kernels, generated.
     """
 
-    #: (h, p) -> g = [1/s (n); c/s (n); k/s (n); h, h^2 (1/2 - beta), h (1 - gamma), c_c, c_k; the solve's]
+    #: (h, p) -> g = [1/s (n); -c/s (n); -k/s (n); h, h^2 (1/2 - beta), h (1 - gamma), c_c, c_k; the solve's]
     constants: ca.Function
     unit: ca.Function  #: (z, column, g) -> z1
     #: (z, column, g) -> (z1, wheel acceleration, contact force): the step and the wheel's outputs at z1
@@ -349,7 +349,7 @@ class ReducedUnits:
 def _kernels(solve: _Solve, n_axles: int, n_vehicle: int, on_beam: bool) -> dict[str, ca.Function]:
     """The step as two per-mode kernels around a scalar one (SX Functions, scalar inputs per mode).
 
-    - ``mode_pre``: (d, v, a, T_b,k (3 per axle), 1/s, c/s, k/s, [h, c1, c2]) -> (d~, v~, x, T0_a / s
+    - ``mode_pre``: (d, v, a, T_b,k (3 per axle), 1/s, -c/s, -k/s, [h, c1, c2]) -> (d~, v~, x, T0_a / s
       (per axle), the terms of the sums): one mode's predictors and its terms of the sums;
     - ``vehicle_step``: (sums, [d_v; v_v; a_v], g[3n:]) -> (F, [d_v; v_v; a_v] at t + h, wheel
       acceleration, contact force): the forces and the vehicle's own step from the sums;
@@ -357,19 +357,19 @@ def _kernels(solve: _Solve, n_axles: int, n_vehicle: int, on_beam: bool) -> dict
     """
     k = n_axles if on_beam else 0
     m = n_vehicle
-    d, v, a, inv, cs, ks = (ca.SX.sym(name) for name in ("d", "v", "a", "inv_s", "c_s", "k_s"))
+    d, v, a, inv, cs, ks = (ca.SX.sym(name) for name in ("d", "v", "a", "inv_s", "minus_c_s", "minus_k_s"))
     tables = [ca.SX.sym(f"T_{b + 1}_{j}") for b in range(k) for j in range(3)]
     shared = ca.SX.sym("h_constants", 3)
     d_pred = d + shared[0] * v + shared[1] * a
     v_pred = v + shared[2] * a
-    x = -(cs * v_pred + ks * d_pred)
+    x = cs * v_pred + ks * d_pred  # cs, ks: -c/s, -k/s (no negation per step)
     z_a = [tables[3 * b] * inv for b in range(k)]
     vectors = {"D": d_pred, "V": v_pred, "X": x}
     terms = [tables[3 * s[1] + s[2]] * (vectors[s[0]] if s[0] != "Z" else z_a[s[3]]) for s in solve.sums]
     prefix = "symbeam_" if on_beam else "symbeam_free_"
     pre = ca.Function(prefix + "mode_pre", [d, v, a, *tables, inv, cs, ks, shared],
                       [d_pred, v_pred, x, *z_a, ca.vertcat(*terms) if terms else ca.SX(0, 1)],
-                      ["d", "v", "a", *[t.name() for t in tables], "inv_s", "c_s", "k_s", "h_constants"],
+                      ["d", "v", "a", *[t.name() for t in tables], "inv_s", "minus_c_s", "minus_k_s", "h_constants"],
                       ["d_pred", "v_pred", "x", *[f"z_{b + 1}" for b in range(k)], "terms"])
     p_d, p_v, p_x = ca.SX.sym("d_pred"), ca.SX.sym("v_pred"), ca.SX.sym("x")
     z_in = [ca.SX.sym(f"z_{b + 1}") for b in range(k)]
@@ -414,12 +414,12 @@ def reduced_units(system: System, beta: float, gamma: float, on_beam: bool) -> R
     nb, m, k = model.n_beam, model.n_vehicle, model.n_axles
     n = nb + m
     solve, sample = _step_solve(model, on_beam), _state_sample(model, on_beam)
-    # constants: 1/s, c/s, k/s (modal), h, h^2 (1/2 - beta), h (1 - gamma), c_c, c_k, then the solve's
+    # constants: 1/s, -c/s, -k/s (modal), h, h^2 (1/2 - beta), h (1 - gamma), c_c, c_k, then the solve's
     h_s, p_s = ca.SX.sym("h"), ca.SX.sym("p", system.p.shape[0])
     mass, damping, stiffness = model.diagonals(p_s)
     c_c, c_k = gamma * h_s, beta * h_s**2
     inverse = 1 / (mass + c_c * damping + c_k * stiffness)
-    g_values = ca.vertcat(inverse, damping * inverse, stiffness * inverse, h_s, h_s**2 * (0.5 - beta),
+    g_values = ca.vertcat(inverse, -damping * inverse, -stiffness * inverse, h_s, h_s**2 * (0.5 - beta),
                           h_s * (1 - gamma), c_c, c_k, solve.constants(c_c, c_k, p_s))
     constants = ca.Function("reduced_constants", [h_s, p_s], [g_values], ["h", "p"], ["g"])
     kernels = _kernels(solve, k, m, on_beam)
