@@ -920,7 +920,7 @@ def _loop_macros(start: ca.Function, kernels: Sequence[ca.Function], system: Sys
 
 
 def _readme(*, case_name: str, system: System, steps: int, after_exit_steps: int, commands: list[str],
-            functions: Sequence[ca.Function], columns, tabulated: bool = False) -> str:
+            functions: Sequence[ca.Function], columns, tabulated: bool = False, loop: bool = False) -> str:
     b = _BASENAME
     fn_lines = "\n".join(f"  - `{f.name()}`: " + ", ".join(f"{f.name_in(i)} ({f.size1_in(i)} x {f.size2_in(i)})"
                                                           for i in range(f.n_in())) + " -> " +
@@ -928,6 +928,10 @@ def _readme(*, case_name: str, system: System, steps: int, after_exit_steps: int
                          for f in functions)
     params = "\n".join(f"| `{n}` | {float(v)!r} |" for n, v in zip(system.parameter_names, system.defaults))
     cols = ", ".join(f"`{c[0]}`" for c in columns)
+    stepper_files = (f"- `{b}_stepper.c`, `{b}_stepper.h`: the loop over the generated steps (below) and its sizes "
+                     "and shape table\n" if tabulated else "")
+    if loop:
+        stepper_files += f"- `{_KERNELS}`: the generated per-mode kernels, included by `{b}_stepper.c`\n"
     return f"""# Generated C code for the case `{case_name}`
 
 Written by `symbeam codegen` (symbeam.codegen, CasADi {ca.__version__}): the Newmark-beta traversal
@@ -939,7 +943,7 @@ Written by `symbeam codegen` (symbeam.codegen, CasADi {ca.__version__}): the New
 - `{b}.c`, `{b}.h`: CasADi's generated code and header. Functions:
 {fn_lines}
 - `{b}_main.c`, `{b}_case.h`: the command-line program (symbeam's generic main and this case's names and defaults)
-- `{b}.o`, `lib{b}.so`: the compiled code and the shared library, `{b}`: the program (absent if no C
+{stepper_files}- `{b}.o`, `lib{b}.so`: the compiled code and the shared library, `{b}`: the program (absent if no C
   compiler was found)
 - `params.txt`: the case's parameter values, a template for `--params`
 - `Makefile`: `make` rebuilds both
@@ -969,7 +973,7 @@ Exit status: 0 success, 2 bad input (unknown name, bad number, out of range), 3 
 The output points and the number of samples are fixed at generation; when a parameter changes the
 traversal time T (speed, acceleration, length), the time step becomes T / {steps}, and the
 {after_exit_steps} free-vibration steps after the exit keep that length.
-{_tabulation_note(tabulated, steps)}
+{_tabulation_note(tabulated, steps, loop)}
 ## Parameters
 
 | name | case value (SI) |
@@ -985,7 +989,7 @@ the table above) and `res[i]` the i-th output, dense, column-major (one column p
 """
 
 
-def _tabulation_note(tabulated: bool, steps: int) -> str:
+def _tabulation_note(tabulated: bool, steps: int, loop: bool = False) -> str:
     if not tabulated:
         return ("\nThe mode shapes at the wheel are evaluated at every step, so any acceleration is allowed "
                 "(`symbeam codegen` tabulates them, much faster, when the case runs at constant speed).\n")
@@ -997,7 +1001,10 @@ def _tabulation_note(tabulated: bool, steps: int) -> str:
             "braking vehicle.\n\nThe program rolls the generated step itself (`symbeam_start`, "
             "`symbeam_step_sample`, ... in `traversal.h`; `symbeam_fast_response` in `traversal_stepper.c`), which "
             "performs the operations of `symbeam_response` without the copies between its calls; compile with "
-            "`-DSB_NO_STEPPED` to evaluate `symbeam_response` instead.\n")
+            "`-DSB_NO_STEPPED` to evaluate `symbeam_response` instead.\n"
+            + ("\nThis case's step is in reduced coordinates (symbeam.integrate.reduced): the wheel sees the modes "
+               "through a few sums over them, and `traversal_stepper.c` includes the generated per-mode kernels "
+               f"(`{_KERNELS}`) and calls them in loops over the modes.\n" if loop else ""))
 
 
 def write_standalone(system: System, directory: str | os.PathLike, *, steps: int = 500, points=None,
@@ -1095,7 +1102,7 @@ def write_standalone(system: System, directory: str | os.PathLike, *, steps: int
         f"clean:\n\trm -f {objects} lib{b}.so {b}\n\n.PHONY: all clean\n")
     paths["readme"].write_text(_readme(case_name=case_name, system=system, steps=steps, after_exit_steps=n_after,
                                        commands=commands, functions=functions, columns=columns,
-                                       tabulated=tabulated))
+                                       tabulated=tabulated, loop="kernels" in paths))
     if build:
         compiler = compiler or find_compiler()
         if compiler is None:

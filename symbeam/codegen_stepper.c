@@ -32,7 +32,15 @@ typedef int (*sb_function)(const casadi_real **, casadi_real **, casadi_int *, c
 #if SB_MODE_LOOP
 /* The reduced step (symbeam.integrate.reduced): its per-mode kernels, generated, static here so that they
    inline into the loops over the modes below. */
+#if defined(__GNUC__)
+#pragma GCC diagnostic push /* CasADi's API functions of the kernels go unused here */
+#pragma GCC diagnostic ignored "-Wunused-function"
+#pragma GCC diagnostic ignored "-Wunused-parameter"
+#endif
 #include SB_KERNELS
+#if defined(__GNUC__)
+#pragma GCC diagnostic pop
+#endif
 
 #define SB_MAX_NT (SB_NT_ON > SB_NT_OFF ? SB_NT_ON : SB_NT_OFF)
 
