@@ -630,7 +630,7 @@ def fast_functions(system: System, steps: int = 500, points=None, count: int = 0
                    after_exit_steps: int | None = None, beta: float = 0.25, gamma: float = 0.5,
                    solve: str = "structured", cache_dir: str | os.PathLike | None = None,
                    flags: Sequence[str] = DEFAULT_FLAGS, response: bool = True, outputs=CSV_OUTPUTS,
-                   **_ignored) -> tuple[ca.Function | None, ca.Function | None]:
+                   reduce: bool = True, **_ignored) -> tuple[ca.Function | None, ca.Function | None]:
     """The tabulated traversal as a compiled loop over the generated step functions: (response, sweep).
 
     ``response``: p -> the ``outputs`` (a subsequence of :data:`CSV_OUTPUTS`, only these are
@@ -639,7 +639,8 @@ def fast_functions(system: System, steps: int = 500, points=None, count: int = 0
     sample functions itself instead of through CasADi's ``mapaccum`` (whose copies between
     calls cost about a third of the compiled traversal), and writes each sample straight into
     the output arrays; for a system with a reduced step (:mod:`symbeam.integrate.reduced`) the
-    loop rolls the per-mode kernels over the modes (``SB_MODE_LOOP``). ``sweep`` (``count`` > 0):
+    loop rolls the per-mode kernels over the modes (``SB_MODE_LOOP``; ``reduce=False``: the full
+    step's pieces, a check and a benchmark). ``sweep`` (``count`` > 0):
     P (n_p x count) -> (deflection_min, deflection_max), points x count, each column's extreme
     deflections (``symbeam_fast_sweep``); None if ``count`` is 0. ``response=False`` builds
     the sweep alone (and returns None for the response). Both equal the Functions of
@@ -655,7 +656,8 @@ def fast_functions(system: System, steps: int = 500, points=None, count: int = 0
     n_after = _steps_after(system, steps, after_exit_steps)
     if not response and not count:
         raise InputError("count", count, "an integer >= 1 when response=False (nothing to build otherwise)")
-    stepper = stepper_functions(system, steps, points, beta=beta, gamma=gamma, solve=solve, outputs=outputs)
+    stepper = stepper_functions(system, steps, points, beta=beta, gamma=gamma, solve=solve, outputs=outputs,
+                                reduce=reduce)
     stepper, kernels = _stepper_pieces(stepper, response, bool(count))
     header = _stepper_header(stepper, _table(system, steps), system, steps=steps, after_exit_steps=n_after,
                              n_points=len(points), sweep_count=count, generated=list(stepper), kernels=kernels)

@@ -19,7 +19,9 @@ Then a compiled 2000-speed sweep (peak deflections), the cost against modes (6 .
 steps, build + code generation + compilation times for 6, 12, 24 modes, and the instruction
 counts of the generated functions. "stepped" is what ``symbeam.codegen.compiled_traversal``
 and ``compiled_sweep`` return for a tabulated case: a C loop (codegen_stepper.c) over the
-generated step functions; "response Function" is the same traversal as one CasADi Function
+generated step functions, here (a linear vehicle) the per-mode kernels of the reduced step
+(symbeam.integrate.reduced) rolled over the modes; "full step" the same loop over the full
+step's unrolled pieces; "response Function" is the same traversal as one CasADi Function
 (mapaccum), compiled: the numbers agree to rounding. Every figure is a median of repeated batches; the machine may be
 shared, so minima are printed too. Goals from issue 6 are printed beside the figures.
 
@@ -296,23 +298,33 @@ def main() -> None:
     mode_list = [m for m in ((6, 12, 24) if args.quick else (6, 12, 24, 48, 96)) if m <= args.max_modes]
     print(f"\n== cost against modes ({steps} steps), time + tip deflection, f.buffer(); build per size "
           "(fresh cache) ==")
-    print(f"{'modes':>5s} {'stepped':>13s} {'(min)':>13s} {'build':>7s} {'response Function':>18s} {'compile':>8s}")
-    per_mode, per_mode_mx = {}, {}
+    print("stepped: the loop over the reduced step's per-mode kernels; full step: the same loop over the full "
+          "step's unrolled pieces (fast_functions(reduce=False))")
+    print(f"{'modes':>5s} {'stepped':>13s} {'(min)':>13s} {'build':>7s} {'full step':>13s} {'build':>7s} "
+          f"{'response Function':>18s} {'compile':>8s}")
+    per_mode, per_mode_full, per_mode_mx = {}, {}, {}
     for m in mode_list:
         s_m = cantilever(m)
         with tempfile.TemporaryDirectory() as cache:
             start = time.perf_counter()
             stepped = codegen.compiled_traversal(s_m, steps, TIP, outputs=("time", "deflection"), cache_dir=cache)
             build = time.perf_counter() - start
+            start = time.perf_counter()
+            full = codegen.fast_functions(s_m, steps, TIP, outputs=("time", "deflection"), reduce=False,
+                                          cache_dir=cache)[0]
+            build_full = time.perf_counter() - start
         med, low = per_call(buffered(stepped, s_m.defaults), budget)
+        med_full, _ = per_call(buffered(full, s_m.defaults), budget)
         f = codegen.response_function(s_m, steps, TIP, outputs=("time", "deflection"))
         compiled, g, w, c, size = compile_timed(f, flags)
         med_mx, _ = per_call(buffered(compiled, s_m.defaults), budget)
-        per_mode[m], per_mode_mx[m] = med, med_mx
-        print(f"{m:5d} {us(med)}    {us(low)} {build:6.2f}s {us(med_mx):>18s} {w:7.2f}s", flush=True)
+        per_mode[m], per_mode_full[m], per_mode_mx[m] = med, med_full, med_mx
+        print(f"{m:5d} {us(med)}    {us(low)} {build:6.2f}s {us(med_full)} {build_full:6.2f}s {us(med_mx):>18s} "
+              f"{w:7.2f}s", flush=True)
     if 12 in per_mode and max(per_mode) > 12:
         top = max(per_mode)
         print(f"time({top}) / time(12) = {per_mode[top] / per_mode[12]:.1f} stepped, "
+              f"{per_mode_full[top] / per_mode_full[12]:.1f} full step, "
               f"{per_mode_mx[top] / per_mode_mx[12]:.1f} response Function (goal <= 10 for 96 / 12; "
               f"linear would be {top / 12:.0f})")
     print(f"\n== cost against steps ({modes} modes), stepped, time + tip deflection, f.buffer() ==")

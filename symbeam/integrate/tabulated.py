@@ -356,8 +356,9 @@ class _Parts:
         return _hoisted(self.off_step)
 
 
-def _parts(system: System, steps: int, beta: float, gamma: float, solve: str) -> _Parts:
-    key = ("tabulated_parts", steps, float(beta), float(gamma), solve)
+def _parts(system: System, steps: int, beta: float, gamma: float, solve: str, reduce: bool = True) -> _Parts:
+    """The pieces; ``reduce``: with the reduced step where :func:`~symbeam.integrate.reduced.reduction_problem` allows."""
+    key = ("tabulated_parts", steps, float(beta), float(gamma), solve, bool(reduce))
     if key in system._functions:
         return system._functions[key]
     on, off = tabulated_systems(system)
@@ -378,7 +379,7 @@ def _parts(system: System, steps: int, beta: float, gamma: float, solve: str) ->
                           ["d", "v", "p"], ["a"])
     from .reduced import reduced_units, reduction_problem
     reduced = None
-    if reduction_problem(system, solve) is None:
+    if reduce and reduction_problem(system, solve) is None:
         reduced = tuple(reduced_units(system, beta, gamma, on_beam) for on_beam in (True, False))
     parts = _Parts(table=table, on_step=on_step, off_step=step_function(off, beta, gamma, solve), init=init,
                    restart=restart, reduced=reduced)
@@ -455,7 +456,7 @@ SAMPLE_OUTPUTS = ("time", "wheel_position", "deflection", "bending_moment", "whe
 
 
 def stepper_functions(system: System, steps: int, points, *, beta: float = 0.25, gamma: float = 0.5,
-                      solve: str = "auto", outputs=SAMPLE_OUTPUTS) -> dict[str, ca.Function]:
+                      solve: str = "auto", outputs=SAMPLE_OUTPUTS, reduce: bool = True) -> dict[str, ca.Function]:
     """The tabulated traversal as the pieces of a loop, for a C program to roll (``codegen_main.c``).
 
     A loop over these performs the floating-point operations of
@@ -487,15 +488,18 @@ def stepper_functions(system: System, steps: int, points, *, beta: float = 0.25,
     the loop from the coefficients at the end of g_out (rows x modes, column-major) and the new
     modal displacements. The wheel's outputs then come from the step's own solve.
 
-    The table itself is :func:`shape_table` (stacked per axle), t = k h.
+    ``reduce=False`` keeps the full step even where the reduced one applies (a check, and a
+    benchmark). The table itself is :func:`shape_table` (stacked per axle), t = k h.
     """
+    if not isinstance(reduce, bool):
+        raise InputError("reduce", reduce, "True or False")
     outputs = tuple(outputs)
     if not outputs or any(o not in SAMPLE_OUTPUTS for o in outputs) or list(outputs) != sorted(
             set(outputs), key=SAMPLE_OUTPUTS.index):
         raise InputError("outputs", outputs, f"a non-empty subsequence of {SAMPLE_OUTPUTS}, in that order")
     if solve == "auto":
         solve = default_solve(system)
-    parts = _parts(system, steps, beta, gamma, solve)
+    parts = _parts(system, steps, beta, gamma, solve, reduce)
     on, off = tabulated_systems(system)
     reduced = parts.reduced
     n, n_p, k = system.n_dof, system.p.shape[0], system.n_axles

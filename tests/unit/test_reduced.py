@@ -154,3 +154,27 @@ def test_two_axles_at_one_point():
 
 def test_the_reduced_vehicles_cover_the_test_vehicles():
     assert set(LINEAR) | {"sprung-hertz-separating"} == set(VEHICLES)
+
+
+@pytest.mark.skipif(__import__("symbeam.codegen").codegen.find_compiler() is None,
+                    reason="no C compiler found ($CC, cc, gcc or clang on the PATH)")
+def test_the_compiled_loop_over_many_modes_equals_the_compiled_full_step(tmp_path):
+    """30 modes and a two-mass vehicle (two coordinates of its own), free vibration after the exit: the C loop
+    over the per-mode kernels against the full step's pieces compiled the same way, and the virtual machine."""
+    from symbeam import codegen
+    from symbeam.vehicles import TwoMassVehicle
+    beam = Beam(7.62, 2.07e11, 4.58e-5, 46.0, "pinned-pinned", damping_ratio=0.02)
+    vehicle = TwoMassVehicle(wheel_mass=500.0, body_mass=2000.0, suspension_stiffness=5e5, suspension_damping=1e4)
+    system = build_system(beam, vehicle, Motion(40.0, after_exit=0.02), modes=30)
+    steps, points = 120, (2.0, 3.81)
+    flags = ("-O1", "-ffp-contract=off")
+    p = system.parameters(speed=33.0, body_mass=1800.0)
+    loop, loop_sweep = codegen.fast_functions(system, steps, points, 3, cache_dir=tmp_path, flags=flags)
+    full, full_sweep = codegen.fast_functions(system, steps, points, 3, cache_dir=tmp_path, flags=flags, reduce=False)
+    vm = codegen.response_function(system, steps, points)
+    for name, a, b, c in zip(vm.name_out(), loop(p), full(p), vm(p)):
+        assert_close(a, b, f"loop against the full step: {name}", 1e-12)
+        assert_close(a, c, f"loop against the VM: {name}", 1e-12)
+    columns = np.column_stack([system.parameters(speed=c) for c in (20.0, 33.0, 47.0)])
+    for a, b in zip(loop_sweep(columns), full_sweep(columns)):
+        assert_close(a, b, "sweep extremes", 1e-12)
