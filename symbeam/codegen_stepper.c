@@ -48,8 +48,8 @@ typedef int (*sb_function)(const casadi_real **, casadi_real **, casadi_int *, c
    for each mode the kernel mode_pre (predictors, its terms of the sums), the sums added mode by mode;
    vehicle_step on the sums (the contact forces F and the vehicle's own coordinates); for each mode
    mode_post (its state at t + h). Also at t + h: the wheels' accelerations acc and contact forces
-   force (SB_NAXLES each) and field[r] = sum_j coef[j rows + r] d_j, r < rows. The same operations, in
-   the same order, as the reduced unit the virtual machine rolls. 0 on success. */
+   force (SB_NAXLES each) and field[r] = sum_j coef[j rows + r] d_j, r < rows. z1 is computed by the
+   operations of the reduced unit that the virtual machine rolls, in the same order. 0 on success. */
 static inline int loop_step(const int on, const double *z, const double *col, const double *g, double *z1,
                             double *acc, double *force, const double *coef, const int rows, double *field,
                             casadi_int *iw, casadi_real *w) {
