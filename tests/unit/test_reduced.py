@@ -16,10 +16,12 @@ import pytest
 from test_tabulated import VEHICLES, make_system
 from unit_helpers import assert_close
 
-from symbeam import Beam, Motion, MovingForce, MovingMass, build_system
+from symbeam import Beam, Motion, MovingForce, MovingMass, build_system, codegen
 from symbeam.integrate import reduced, tabulated
 
 LINEAR = ["force", "local", "full", "sprung-linear", "two-mass"]
+needs_compiler = pytest.mark.skipif(codegen.find_compiler() is None,
+                                    reason="no C compiler found ($CC, cc, gcc or clang on the PATH)")
 
 
 def traversal(system, steps: int, after: int, units) -> ca.Function:
@@ -156,12 +158,10 @@ def test_the_reduced_vehicles_cover_the_test_vehicles():
     assert set(LINEAR) | {"sprung-hertz-separating"} == set(VEHICLES)
 
 
-@pytest.mark.skipif(__import__("symbeam.codegen").codegen.find_compiler() is None,
-                    reason="no C compiler found ($CC, cc, gcc or clang on the PATH)")
+@needs_compiler
 def test_the_compiled_loop_over_many_modes_equals_the_compiled_full_step(tmp_path):
     """30 modes and a two-mass vehicle (two coordinates of its own), free vibration after the exit: the C loop
     over the per-mode kernels against the full step's pieces compiled the same way, and the virtual machine."""
-    from symbeam import codegen
     from symbeam.vehicles import TwoMassVehicle
     beam = Beam(7.62, 2.07e11, 4.58e-5, 46.0, "pinned-pinned", damping_ratio=0.02)
     vehicle = TwoMassVehicle(wheel_mass=500.0, body_mass=2000.0, suspension_stiffness=5e5, suspension_damping=1e4)
@@ -178,3 +178,15 @@ def test_the_compiled_loop_over_many_modes_equals_the_compiled_full_step(tmp_pat
     columns = np.column_stack([system.parameters(speed=c) for c in (20.0, 33.0, 47.0)])
     for a, b in zip(loop_sweep(columns), full_sweep(columns)):
         assert_close(a, b, "sweep extremes", 1e-12)
+
+
+@needs_compiler
+@pytest.mark.parametrize("vehicle", LINEAR)
+def test_the_compiled_loop_equals_the_virtual_machine_for_every_linear_vehicle(tmp_path, vehicle):
+    system = make_system("free-fixed", vehicle, modes=4, after_exit=0.03)
+    steps, points = 60, (1.5, 5.0)
+    fast, _ = codegen.fast_functions(system, steps, points, cache_dir=tmp_path, flags=("-O1", "-ffp-contract=off"))
+    vm = codegen.response_function(system, steps, points)
+    p = system.parameters(speed=38.0)
+    for name, a, b in zip(vm.name_out(), fast(p), vm(p)):
+        assert_close(a, b, f"{vehicle}: {name}", 1e-12)
