@@ -357,7 +357,7 @@ class _Parts:
 
 
 def _parts(system: System, steps: int, beta: float, gamma: float, solve: str, reduce: bool = True) -> _Parts:
-    """The pieces; ``reduce``: with the reduced step where :func:`~symbeam.integrate.reduced.reduction_problem` allows."""
+    """The pieces; ``reduce``: with the reduced step where :func:`.reduced.reduction_problem` allows it."""
     key = ("tabulated_parts", steps, float(beta), float(gamma), solve, bool(reduce))
     if key in system._functions:
         return system._functions[key]
