@@ -19,8 +19,7 @@ differentiates Y = r_0 + r_1 s + r_2 s^2 / 2 along the motion; its contact force
 rows are those of the full system with r_k = T_k . q. That identity is checked numerically, on
 random states and parameters, before the reduced step is used (:func:`reduction_problem`).
 
-The Newmark step (linear systems; nonlinear contact keeps the full step and its Newton
-iterations). With the predictors d~, v~, c_c = gamma h, c_k = beta h^2 and the modal diagonal
+The Newmark step. With the predictors d~, v~, c_c = gamma h, c_k = beta h^2 and the modal diagonal
 s_j = m_j + c_c c_j + c_k k_j, the beam's accelerations are
 
     a_j = x_j - sum_a (T0_aj / s_j) F_a,     x_j = -(c_j v~_j + k_j d~_j) / s_j,
@@ -31,8 +30,10 @@ so the sums at the new state are linear in the forces F:
     D_k = T_k . d~,  V_k = T_k . v~,  X_k = T_k . x,  Z_ka = T_k . (T0_a / s).
 
 The forces and the vehicle's accelerations then solve a system of (axles + vehicle
-coordinates) equations, E(F, a_v) = [F - F(r, w); R_v(r, w)] = 0, linear: one solve on
-scalars, derived from the pseudo system. Only the sums that system uses are formed (a moving
+coordinates) equations, E(F, a_v) = [F - F(r, w); R_v(r, w)] = 0, derived from the pseudo
+system: for linear contact one solve on scalars; for nonlinear contact (a Hertzian wheel, one
+that separates) the full step's Newton iterations, each a solve on scalars, started from the
+previous step's accelerations (which adds the sums T_k . a). Only the sums that system uses are formed (a moving
 mass uses r_0'', r_1', r_2: eight dot products). Then a_j, d_j = d~_j + c_k a_j,
 v_j = v~_j + c_c a_j. The wheel's acceleration and contact force at the new state come out of
 the same solve: a sample costs no sums of its own beyond the deflections at the points.
@@ -208,7 +209,7 @@ def _identity_error(system: System, model: ReducedModel) -> float:
 def reduction_problem(system: System, solve: str = "structured") -> str | None:
     """Why the tabulated step of ``system`` cannot be taken in reduced coordinates, or None if it can.
 
-    Beyond :func:`~symbeam.integrate.tabulated.tabulation_problem`: a linear contact, the
+    Beyond :func:`~symbeam.integrate.tabulated.tabulation_problem`: the
     structured solve, a diagonal basis (no attached damper), the vehicles' rows off the beam free
     of the beam's coordinates, and the identity between the full system and the reduced model
     (:func:`_identity_error` within :data:`IDENTITY_RTOL`). The systems refused keep the full step.
@@ -217,8 +218,6 @@ def reduction_problem(system: System, solve: str = "structured") -> str | None:
     problem = tabulation_problem(system)
     if problem is not None:
         return problem
-    if system.nonlinear:
-        return "its contact is nonlinear (the reduced step has no Newton iterations)"
     if solve != "structured":
         return f"the solve is {solve!r} (the reduced step is a structured solve)"
     if getattr(system.basis, "structure", None) != "diagonal" or getattr(system.basis, "requires_dense_solve", False):
@@ -226,7 +225,7 @@ def reduction_problem(system: System, solve: str = "structured") -> str | None:
     try:
         model = reduced_model(system)
         for on_beam in (True, False):
-            _step_solve(model, on_beam)
+            _step_solve(model, on_beam, _iterations(system))
     except _NotReducible as error:
         return str(error)
     error = system._functions.setdefault("reduced_identity_error", _identity_error(system, model))
@@ -234,6 +233,12 @@ def reduction_problem(system: System, solve: str = "structured") -> str | None:
         return (f"its equations differ from the beam's modes coupled through the shapes at the wheel by {error:.1e} "
                 "(relative)")
     return None
+
+
+def _iterations(system: System) -> int:
+    """Newton iterations of the reduced step: 0 (one linear solve) or those of the full step."""
+    from .structured import NEWTON_ITERATIONS
+    return NEWTON_ITERATIONS if system.nonlinear else 0
 
 
 def reduced_model(system: System) -> ReducedModel:
@@ -269,36 +274,67 @@ def _split(values: list[ca.SX], p: ca.SX) -> tuple[list[ca.SX], ca.SX, ca.SX]:
     return ca.vertsplit(ca.densify(out), list(np.cumsum([0] + sizes))), g, parts
 
 
-def _step_solve(model: ReducedModel, on_beam: bool) -> _Solve:
+def _step_solve(model: ReducedModel, on_beam: bool, iterations: int = 0) -> _Solve:
+    """The scalar part of the step: the forces F and vehicle accelerations a_v from the sums.
+
+    ``iterations`` = 0: the equations are linear in (F, a_v), one solve. Otherwise (nonlinear
+    contact) that many Newton iterations, the first linearised at the previous step's
+    accelerations (the sums "A" = T_k . a and a_v): the iterates of the full step's Newton
+    method (:func:`symbeam.integrate.structured.coupled_acceleration`), whose beam part, once
+    linearised, is exactly a = x - sum_a T0_a / s F_a.
+    """
     m, k = model.n_vehicle, model.n_axles
+    kk = k if on_beam else 0
     p = ca.SX.sym("p", model.diagonals.size1_in(0))
     c_c, c_k = ca.SX.sym("c_c"), ca.SX.sym("c_k")
-    dtv, vtv, av = ca.SX.sym("dtv", m), ca.SX.sym("vtv", m), ca.SX.sym("av", m)
-    w, wd = dtv + c_k * av, vtv + c_c * av
-    if on_beam:
-        sym = {kind: ca.SX.sym(kind, 3 * k) for kind in _KINDS}
-        z_sums = ca.SX.sym("Z", 3 * k, k)
-        forces = ca.SX.sym("F", k)
-        rqdd = sym["X"] - z_sums @ forces
-        f, rows, acc = model.on(sym["D"] + c_k * rqdd, sym["V"] + c_c * rqdd, rqdd, w, wd, av, p)
-        e, u = ca.vertcat(forces - f, rows), ca.vertcat(forces, av)
+    dtv, vtv, avp = ca.SX.sym("dtv", m), ca.SX.sym("vtv", m), ca.SX.sym("avp", m)
+    kinds = _KINDS + (("A",) if iterations else ())
+    sym = {kind: ca.SX.sym(kind, 3 * kk) for kind in kinds}
+    z_sums = ca.SX.sym("Z", 3 * kk, kk)
+    forces, av = ca.SX.sym("F", kk), ca.SX.sym("av", m)
+    u = ca.vertcat(forces, av)
+
+    def state(rqdd, a_v):
+        """The pseudo system's state (rq, rqd, rqdd, w, wd, wdd) at the end of the step."""
+        return [sym["D"] + c_k * rqdd, sym["V"] + c_c * rqdd, rqdd, dtv + c_k * a_v, vtv + c_c * a_v, a_v]
+
+    def rows(y):
+        """[F - F(y); R_v(y)] (on the beam) or R_v(y) (off it); and the wheels' accelerations and forces at y."""
+        if on_beam:
+            f, r_v, acc = model.on(*y, p)
+            return ca.vertcat(forces - f, r_v), acc, f
+        r_v, acc, force = model.off(*y[3:], p)
+        return r_v, acc, force
+
+    at_u = state(sym["X"] - z_sums @ forces, av)
+    if not iterations:
+        e, _, _ = rows(at_u)
         solution = _linear_solve(e, u)
-        acc = ca.substitute(acc, u, solution)
-        values = [solution[:k], solution[k:], acc, solution[:k]]
-        every = [(kind, b, j) for kind in _KINDS for b in range(k) for j in range(3)] + \
-                [("Z", b, j, a) for a in range(k) for b in range(k) for j in range(3)]
-        symbols = ca.vertcat(*[sym[kind] for kind in _KINDS], ca.vec(z_sums))
-        used = ca.which_depends(ca.vertcat(*values), symbols, 1, False)
-        sums = tuple(s for s, flag in zip(every, used) if flag)
-        inputs = ca.vertcat(*[symbols[i] for i, flag in enumerate(used) if flag])
+        _, acc, force = (ca.substitute(v, u, solution) for v in rows(at_u))
+        force = solution[:kk] if on_beam else force  # the force the step applied (on the beam: F itself)
     else:
-        rows, acc, force = model.off(w, wd, av, p)
-        solution = _linear_solve(rows, av)
-        values = [ca.SX(0, 1), solution] + [ca.substitute(v, av, solution) for v in (acc, force)]
-        sums, inputs = (), ca.SX(0, 1)
+        # Newton: each iteration solves the equations linearised at y_i, linear in (F, a_v) since y(u) is
+        y_sym = [ca.SX.sym(f"y{i}", v.shape[0]) for i, v in enumerate(at_u)]
+        e_y, _, _ = rows(y_sym)
+        jac = ca.jacobian(e_y, ca.vertcat(*y_sym))
+        # (on the beam the first rows are F - F(y_i) - F'(y_i) (y(u) - y_i): F the unknown itself)
+        linear = e_y + jac @ (ca.vertcat(*at_u) - ca.vertcat(*y_sym))
+        y = ca.vertcat(*state(sym["A"], avp)) if on_beam else ca.vertcat(*state(ca.SX(0, 1), avp))
+        for _ in range(iterations):
+            solution = _linear_solve(ca.substitute(linear, ca.vertcat(*y_sym), y), u)
+            y = ca.vertcat(*[ca.substitute(v, u, solution) for v in at_u])
+        y_final = ca.vertsplit(y, list(np.cumsum([0] + [v.shape[0] for v in at_u])))
+        _, acc, force = rows(y_final)
+    values = [solution[:kk], solution[kk:], acc, force]
+    every = [(kind, b, j) for kind in kinds for b in range(kk) for j in range(3)] + \
+            [("Z", b, j, a) for a in range(kk) for b in range(kk) for j in range(3)]
+    symbols = ca.vertcat(*[sym[kind] for kind in kinds], ca.vec(z_sums))
+    used = ca.which_depends(ca.vertcat(*values), symbols, 1, False) if symbols.shape[0] else []
+    sums = tuple(s for s, flag in zip(every, used) if flag)
+    inputs = ca.vertcat(*[symbols[i] for i, flag in enumerate(used) if flag]) if sums else ca.SX(0, 1)
     values, g, parts = _split([ca.densify(v) for v in values], ca.vertcat(c_c, c_k, p))
-    function = ca.Function("reduced_solve", [inputs, dtv, vtv, g], [ca.cse(v) for v in values],
-                           ["sums", "dtv", "vtv", "g"], ["F", "av", "acceleration", "contact_force"])
+    function = ca.Function("reduced_solve", [inputs, dtv, vtv, avp, g], [ca.cse(v) for v in values],
+                           ["sums", "dtv", "vtv", "avp", "g"], ["F", "av", "acceleration", "contact_force"])
     return _Solve(sums, function, ca.Function("reduced_solve_constants", [c_c, c_k, p], [parts]))
 
 
@@ -364,7 +400,7 @@ def _kernels(solve: _Solve, n_axles: int, n_vehicle: int, on_beam: bool) -> dict
     v_pred = v + shared[2] * a
     x = cs * v_pred + ks * d_pred  # cs, ks: -c/s, -k/s (no negation per step)
     z_a = [tables[3 * b] * inv for b in range(k)]
-    vectors = {"D": d_pred, "V": v_pred, "X": x}
+    vectors = {"D": d_pred, "V": v_pred, "X": x, "A": a}
     terms = [tables[3 * s[1] + s[2]] * (vectors[s[0]] if s[0] != "Z" else z_a[s[3]]) for s in solve.sums]
     prefix = "symbeam_" if on_beam else "symbeam_free_"
     pre = ca.Function(prefix + "mode_pre", [d, v, a, *tables, inv, cs, ks, shared],
@@ -382,10 +418,10 @@ def _kernels(solve: _Solve, n_axles: int, n_vehicle: int, on_beam: bool) -> dict
                        ["d_pred", "v_pred", "x", *[z.name() for z in z_in], "F", "c_constants"], ["d", "v", "a"])
     sums = ca.SX.sym("sums", len(solve.sums))
     zv = ca.SX.sym("zv", 3 * m)
-    g = ca.SX.sym("g", 5 + solve.function.size1_in(3))
+    g = ca.SX.sym("g", 5 + solve.function.size1_in(4))
     dv_pred = zv[:m] + g[0] * zv[m:2 * m] + g[1] * zv[2 * m:]
     vv_pred = zv[m:2 * m] + g[2] * zv[2 * m:]
-    f, av, acc, force = solve.function(sums, dv_pred, vv_pred, g[5:])
+    f, av, acc, force = solve.function(sums, dv_pred, vv_pred, zv[2 * m:], g[5:])
     zv1 = ca.vertcat(dv_pred + g[4] * av, vv_pred + g[3] * av, av) if m else ca.SX(0, 1)
     vehicle = ca.Function(prefix + "vehicle_step", [sums, zv, g], [f, zv1, acc, force], ["sums", "zv", "g"],
                           ["F", "zv1", "acceleration", "contact_force"])
@@ -413,7 +449,7 @@ def reduced_units(system: System, beta: float, gamma: float, on_beam: bool) -> R
     model = reduced_model(system)
     nb, m, k = model.n_beam, model.n_vehicle, model.n_axles
     n = nb + m
-    solve, sample = _step_solve(model, on_beam), _state_sample(model, on_beam)
+    solve, sample = _step_solve(model, on_beam, _iterations(system)), _state_sample(model, on_beam)
     # constants: 1/s, -c/s, -k/s (modal), h, h^2 (1/2 - beta), h (1 - gamma), c_c, c_k, then the solve's
     h_s, p_s = ca.SX.sym("h"), ca.SX.sym("p", system.p.shape[0])
     mass, damping, stiffness = model.diagonals(p_s)

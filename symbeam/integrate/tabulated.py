@@ -479,7 +479,7 @@ def stepper_functions(system: System, steps: int, points, *, beta: float = 0.25,
       ``symbeam_free_step_deflection``: (z, g_off, Phi) -> (z1, Phi q1), for loops that need
       the deflection only (peaks over a sweep).
 
-    For a system with a reduced step (:mod:`symbeam.integrate.reduced`: the linear vehicles),
+    For a system with a reduced step (:mod:`symbeam.integrate.reduced`: every vehicle on the modes),
     the step units are the reduced ones and the pieces also hold :data:`LOOP_FUNCTIONS`: the
     per-mode kernels, on and off the beam (``symbeam_mode_pre``, ``symbeam_vehicle_step``,
     ``symbeam_mode_post`` and ``symbeam_free_...``), which the C loop rolls over the modes, and

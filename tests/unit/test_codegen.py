@@ -462,22 +462,20 @@ def test_cli_codegen_refuses_sundials(tmp_path, capsys):
 
 
 @needs_compiler
-@pytest.mark.parametrize("vehicle", ["full", "sprung-hertz-separating"])
-def test_the_stepped_pieces_lose_their_null_tests_and_nothing_else(tmp_path, vehicle):
+@pytest.mark.parametrize("solve", ["structured", "dense"])
+def test_the_stepped_pieces_lose_their_null_tests_and_nothing_else(tmp_path, solve):
     """The generated step functions called by codegen_stepper.c read and write without NULL tests
     (codegen._strip_guards); the response Function, which casadi may call with outputs left out,
-    keeps them. A moving mass has a reduced step: its per-mode kernels go into an include file,
-    unguarded and static (inlined into the loop); the Hertzian wheel keeps the full step."""
-    from symbeam.vehicles import SprungWheel
-    hertz = SprungWheel(2629.0, "hertz", hertz_coefficient=1e11, separation=True)
-    system = make_system("fixed-free", VEHICLES[vehicle] if vehicle in VEHICLES else hertz)
-    paths = codegen.write_standalone(system, tmp_path, steps=STEPS, points=(7.62,), flags=FLAGS)
+    keeps them. With the structured solve the step is reduced: its per-mode kernels go into an
+    include file, unguarded and static (inlined into the loop); the dense solve keeps the full step."""
+    system = make_system("fixed-free", VEHICLES["full"])
+    paths = codegen.write_standalone(system, tmp_path, steps=STEPS, points=(7.62,), flags=FLAGS, solve=solve)
     source = paths["source"].read_text()
     from symbeam.integrate.tabulated import stepper_functions
-    stepper = stepper_functions(system, STEPS, (7.62,))
+    stepper = stepper_functions(system, STEPS, (7.62,), solve=solve)
     compiled, kernels = codegen._stepper_pieces(stepper, True, False)
     pieces = tuple(compiled)
-    assert ("symbeam_step_sample" in pieces) == (vehicle != "full") and bool(kernels) == (vehicle == "full")
+    assert ("symbeam_step_sample" in pieces) == (solve == "dense") and bool(kernels) == (solve == "structured")
     assert codegen._strip_guards(source, pieces) == (source, len(pieces))  # already stripped, all of them
     fresh = tmp_path / "fresh"
     fresh.mkdir()

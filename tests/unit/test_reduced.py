@@ -1,9 +1,10 @@
 """The tabulated step in reduced coordinates (symbeam.integrate.reduced).
 
 Checked against the full step (the Newmark step of the full system's AD equations, with the
-shapes tabulated: symbeam.integrate.tabulated._hoisted), for every linear vehicle type, on the
-three supports, with free vibration after the exit; the model's identity check must catch a
-wrong coupling; what cannot be reduced is named and keeps the full step.
+shapes tabulated: symbeam.integrate.tabulated._hoisted), for every vehicle type (the Hertzian
+wheel that separates with Newton's iterations), on the three supports, with free vibration after
+the exit; the model's identity check must catch a wrong coupling; what cannot be reduced is named
+and keeps the full step.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from unit_helpers import assert_close
 from symbeam import Beam, Motion, MovingForce, MovingMass, build_system, codegen
 from symbeam.integrate import reduced, tabulated
 
-LINEAR = ["force", "local", "full", "sprung-linear", "two-mass"]
+VEHICLE_NAMES = list(VEHICLES)
 needs_compiler = pytest.mark.skipif(codegen.find_compiler() is None,
                                     reason="no C compiler found ($CC, cc, gcc or clang on the PATH)")
 
@@ -39,7 +40,24 @@ def traversal(system, steps: int, after: int, units) -> ca.Function:
     return ca.Function("traversal", [p], [ca.horzcat(states, free)])
 
 
-@pytest.mark.parametrize("vehicle", LINEAR)
+def rounding_spread(f: ca.Function, system, p: np.ndarray) -> float:
+    """The model's own sensitivity to rounding: f's largest relative change (per third of its rows) when
+    one of a few parameters moves by 1 to 3 units in the last place."""
+    reference = np.asarray(f(p))
+    third = reference.shape[0] // 3
+    worst = 0.0
+    for name in ("speed", "youngs_modulus", "mass"):
+        for ulps in (1, 3):
+            nudged = p.copy()
+            nudged[system.parameter_names.index(name)] *= 1 + ulps * 2.0**-52
+            change = np.abs(np.asarray(f(nudged)) - reference)
+            for i in range(3):
+                rows = slice(i * third, (i + 1) * third)
+                worst = max(worst, np.max(change[rows]) / np.max(np.abs(reference[rows])))
+    return worst
+
+
+@pytest.mark.parametrize("vehicle", VEHICLE_NAMES)
 @pytest.mark.parametrize("supports", ["fixed-free", "pinned-pinned", "free-fixed"])
 def test_the_reduced_step_is_the_full_step(supports, vehicle):
     system = make_system(supports, vehicle, modes=5, after_exit=0.03)
@@ -56,6 +74,10 @@ def test_the_reduced_step_is_the_full_step(supports, vehicle):
     # the stiff contact spring (1e9 N/m) amplifies rounding in the accelerations: 1.5e-13 measured
     # (pinned-pinned); the full step and the dense LU solve differ by 1e-10 there
     rtol = 1e-11 if vehicle == "sprung-linear" else 1e-12
+    if system.nonlinear:
+        # where the wheel separates, rounding decides the step of a contact switch: the full step itself moves
+        # by up to 4e-9 (q'') and 3e-11 (q) when a parameter moves by an ulp; reduced - full measured 6e-10, 4e-12
+        rtol = max(rtol, 10 * rounding_spread(full, system, p))
     for i, name in enumerate(("q", "qd", "qdd")):
         assert_close(a[i * n:(i + 1) * n], b[i * n:(i + 1) * n], f"{supports} {vehicle} {name}", rtol)
 
@@ -132,10 +154,10 @@ def test_the_identity_check_catches_a_wrong_coupling():
 
 
 def test_what_cannot_be_reduced_is_named_and_keeps_the_full_step():
-    hertz = make_system("fixed-free", "sprung-hertz-separating", modes=3)
-    assert "nonlinear" in reduced.reduction_problem(hertz)
-    assert tabulated._parts(hertz, 20, 0.25, 0.5, "structured").reduced is None
-    assert "dense" in reduced.reduction_problem(make_system("fixed-free", "full", modes=3), "dense")
+    system = make_system("fixed-free", "full", modes=3)
+    assert "dense" in reduced.reduction_problem(system, "dense")
+    assert tabulated._parts(system, 20, 0.25, 0.5, "dense").reduced is None
+    assert tabulated._parts(system, 20, 0.25, 0.5, "structured", reduce=False).reduced is None
     accelerating = build_system(Beam(7.62, 2.07e11, 4.58e-5, 46.0, "fixed-free"), MovingMass(2629.0, "full"),
                                 Motion(40.0, acceleration=2.0), modes=3)
     assert "constant speed" in reduced.reduction_problem(accelerating)
@@ -154,8 +176,18 @@ def test_two_axles_at_one_point():
     assert_close(mine(p), full(p), "two axles: z", 1e-12)
 
 
-def test_the_reduced_vehicles_cover_the_test_vehicles():
-    assert set(LINEAR) | {"sprung-hertz-separating"} == set(VEHICLES)
+def test_the_newton_iterations_are_those_of_the_full_step():
+    """The separating Hertzian wheel: the reduced solve takes the full step's Newton iterations, from the
+    previous step's accelerations; the step then also reads the sums T_k . a."""
+    from symbeam.integrate.structured import NEWTON_ITERATIONS
+    system = make_system("fixed-free", "sprung-hertz-separating", modes=3)
+    assert system.nonlinear and reduced._iterations(system) == NEWTON_ITERATIONS
+    units = tabulated._parts(system, 20, 0.25, 0.5, "structured").reduced[0]
+    assert units.kernels["mode_pre"].size1_out(4) > 0
+    solve = reduced._step_solve(reduced.reduced_model(system), True, NEWTON_ITERATIONS)
+    assert any(s[0] == "A" for s in solve.sums)
+    assert not any(s[0] == "A" for s in reduced._step_solve(reduced.reduced_model(
+        make_system("fixed-free", "sprung-linear", modes=3)), True).sums)
 
 
 @needs_compiler
@@ -181,8 +213,8 @@ def test_the_compiled_loop_over_many_modes_equals_the_compiled_full_step(tmp_pat
 
 
 @needs_compiler
-@pytest.mark.parametrize("vehicle", LINEAR)
-def test_the_compiled_loop_equals_the_virtual_machine_for_every_linear_vehicle(tmp_path, vehicle):
+@pytest.mark.parametrize("vehicle", VEHICLE_NAMES)
+def test_the_compiled_loop_equals_the_virtual_machine_for_every_vehicle(tmp_path, vehicle):
     system = make_system("free-fixed", vehicle, modes=4, after_exit=0.03)
     steps, points = 60, (1.5, 5.0)
     fast, _ = codegen.fast_functions(system, steps, points, cache_dir=tmp_path, flags=("-O1", "-ffp-contract=off"))
