@@ -61,6 +61,14 @@ def cantilever(modes: int):
     return build_system(beam, MovingMass(WHEEL, "full"), Motion(SPEED), modes=modes)
 
 
+def hertzian(modes: int):
+    """A sprung wheel on a Hertzian contact spring that may lose contact (nonlinear: Newton in each step)."""
+    from symbeam.vehicles import SprungWheel
+    beam = Beam(LENGTH, YOUNGS, SECOND, MASS_PER_LENGTH, "pinned-pinned")
+    wheel = SprungWheel(WHEEL, "hertz", hertz_coefficient=1e11, separation=True)
+    return build_system(beam, wheel, Motion(SPEED), modes=modes)
+
+
 def per_call(fn, budget: float) -> tuple[float, float]:
     """(median, min) seconds per call of fn() over 5 batches of about budget / 5 seconds each."""
     fn()
@@ -333,6 +341,20 @@ def main() -> None:
         f = codegen.compiled_traversal(system, n, TIP, outputs=("time", "deflection"))
         med, low = per_call(buffered(f, p), budget)
         print(f"{n:5d} steps {us(med)} median {us(low)} min  ({med / n * 1e9:.0f} ns per step)", flush=True)
+
+    # -- 3b. nonlinear contact: the reduced step's Newton iterations on the forces alone ---------------
+    print("\n== a Hertzian wheel that may separate (pinned-pinned, sprung 2629 kg, C_H = 1e11), time + "
+          "mid-span deflection, f.buffer(): reduced step against the full step ==")
+    for m in [m for m in ((6, 24) if args.quick else (6, 24, 96)) if m <= args.max_modes]:
+        s_h = hertzian(m)
+        with tempfile.TemporaryDirectory() as cache:
+            times = {}
+            for reduce in (True, False):
+                f = codegen.fast_functions(s_h, steps, (LENGTH / 2,), outputs=("time", "deflection"), reduce=reduce,
+                                           cache_dir=cache)[0]
+                times[reduce] = per_call(buffered(f, s_h.defaults), budget)[0]
+        print(f"{m:3d} modes: reduced {us(times[True])}, full step {us(times[False])} "
+              f"({times[False] / times[True]:.1f} x)", flush=True)
 
     # -- 4. code generation + compilation for 6, 12, 24 modes ---------------------------------------
     print("\n== build + code generation + compilation (fresh cache), 500 steps ==")
