@@ -313,7 +313,8 @@ def _step_solve(model: ReducedModel, on_beam: bool, iterations: int = 0) -> _Sol
         _, acc, force = (ca.substitute(v, u, solution) for v in rows(at_u))
         force = solution[:kk] if on_beam else force  # the force the step applied (on the beam: F itself)
     else:
-        # Newton: each iteration solves the equations linearised at y_i, linear in (F, a_v) since y(u) is
+        # Newton: each iteration solves the equations linearised at y_i, which are linear in (F, a_v)
+        # since y(u) is affine
         y_sym = [ca.SX.sym(f"y{i}", v.shape[0]) for i, v in enumerate(at_u)]
         e_y, _, _ = rows(y_sym)
         jac = ca.jacobian(e_y, ca.vertcat(*y_sym))
