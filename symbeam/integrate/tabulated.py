@@ -542,11 +542,9 @@ def stepper_functions(system: System, steps: int, points, *, beta: float = 0.25,
         on_parts = ca.vertcat(on_parts, reduced[0].sample_constants(p_s), extra)
         off_parts = ca.vertcat(off_parts, reduced[1].sample_constants(p_s), extra)
         loop.update({f.name(): f for r in reduced for f in r.kernels.values()})
-    loops = reduced is not None and reduced[0].unit.is_a("MXFunction")
-    sym = ca.MX.sym if loops else ca.SX.sym  # MX: the reduced step's vector loops stay loops
-    z_x, column_x, t_x = sym("z", 3 * n), sym("column", parts.table.shape[0]), sym("t")
-    g_on, g_off = sym("g_on", unit_on.size1_in(2)), sym("g_off", unit_off.size1_in(2))
-    out_on, out_off = sym("g_out_on", on_parts.shape[0]), sym("g_out_off", off_parts.shape[0])
+    z_x, column_x, t_x = ca.SX.sym("z", 3 * n), ca.SX.sym("column", parts.table.shape[0]), ca.SX.sym("t")
+    g_on, g_off = ca.SX.sym("g_on", unit_on.size1_in(2)), ca.SX.sym("g_off", unit_off.size1_in(2))
+    out_on, out_off = ca.SX.sym("g_out_on", on_parts.shape[0]), ca.SX.sym("g_out_off", off_parts.shape[0])
 
     def arranged(state: list, wheel_values=()) -> list:
         """The outputs in ``outputs`` order from the state sample's and (reduced) the step's wheel values."""
@@ -576,7 +574,7 @@ def stepper_functions(system: System, steps: int, points, *, beta: float = 0.25,
     restart = ca.Function("symbeam_restart", [z, p_s], [ca.vertcat(z[:2 * n], parts.restart(q, qd, p_s))],
                           ["z", "p"], ["z_restart"])
     shapes = ca.densify(ca.jacobian(beam_rows[0], q))  # deflection = Phi q: Phi depends on p only
-    phi = sym("phi", len(points), n)
+    phi = ca.SX.sym("phi", len(points), n)
     z_on_d, z_off_d = unit_on(z_x, column_x, g_on), unit_off(z_x, 0, g_off)
     functions = {
         "symbeam_start": start,
