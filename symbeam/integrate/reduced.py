@@ -228,7 +228,9 @@ def reduction_problem(system: System, solve: str = "structured") -> str | None:
             _step_solve(model, on_beam, _iterations(system))
     except _NotReducible as error:
         return str(error)
-    error = system._functions.setdefault("reduced_identity_error", _identity_error(system, model))
+    if "reduced_identity_error" not in system._functions:
+        system._functions["reduced_identity_error"] = _identity_error(system, model)
+    error = system._functions["reduced_identity_error"]
     if not error <= IDENTITY_RTOL:
         return (f"its equations differ from the beam's modes coupled through the shapes at the wheel by {error:.1e} "
                 "(relative)")
