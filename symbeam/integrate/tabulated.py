@@ -480,7 +480,8 @@ def stepper_functions(system: System, steps: int, points, *, beta: float = 0.25,
       the deflection only (peaks over a sweep).
 
     For a system with a reduced step (:mod:`symbeam.integrate.reduced`: every vehicle on the modes),
-    the step units are the reduced ones and the pieces also hold :data:`LOOP_FUNCTIONS`: the
+    the step units are the reduced ones and the pieces hold, instead of the four step Functions
+    (``symbeam_step_sample`` .. ``symbeam_free_step_deflection``), :data:`LOOP_FUNCTIONS`: the
     per-mode kernels, on and off the beam (``symbeam_mode_pre``, ``symbeam_vehicle_step``,
     ``symbeam_mode_post`` and ``symbeam_free_...``), which the C loop rolls over the modes, and
     ``symbeam_loop_sample``: (t, field, wheel accelerations, contact forces, g) -> the outputs,
@@ -558,44 +559,42 @@ def stepper_functions(system: System, steps: int, points, *, beta: float = 0.25,
 
     if reduced is None:
         first = arranged(at_state(on_state, z_x, column_x, out_on))
-        z_on = unit_on(z_x, column_x, g_on)
-        on_step = [z_on, *arranged(at_state(on_state, z_on, column_x, out_on))]
-        z_off = unit_off(z_x, 0, g_off)
-        off_step = [z_off, *arranged(at_state(off_state, z_off, 0, out_off))]
     else:
         first = arranged(at_state(on_state, z_x, column_x, out_on),
                          reduced[0].state_outputs(z_x, column_x, out_on[n_on:n_on + n_wheel_on]))
-        z_on, *wheel_on = reduced[0].unit_outputs(z_x, column_x, g_on)
-        on_step = [z_on, *arranged(at_state(on_state, z_on, column_x, out_on), wheel_on)]
-        z_off, *wheel_off = reduced[1].unit_outputs(z_x, 0, g_off)
-        off_step = [z_off, *arranged(at_state(off_state, z_off, 0, out_off), wheel_off)]
     start = ca.Function("symbeam_start", [p_s], [z0, h, g_on_fn(h, p_s), g_off_fn(h, p_s), on_parts, off_parts],
                         ["p"], ["z0", "h", "g_on", "g_off", "g_out_on", "g_out_off"])
     restart = ca.Function("symbeam_restart", [z, p_s], [ca.vertcat(z[:2 * n], parts.restart(q, qd, p_s))],
                           ["z", "p"], ["z_restart"])
     shapes = ca.densify(ca.jacobian(beam_rows[0], q))  # deflection = Phi q: Phi depends on p only
-    phi = ca.SX.sym("phi", len(points), n)
-    z_on_d, z_off_d = unit_on(z_x, column_x, g_on), unit_off(z_x, 0, g_off)
     functions = {
         "symbeam_start": start,
         "symbeam_sample": ca.Function("symbeam_sample", [z_x, column_x, t_x, out_on], first,
                                       ["z", "column", "t", "g_out_on"], list(outputs)),
-        "symbeam_step_sample": ca.Function("symbeam_step_sample", [z_x, column_x, t_x, g_on, out_on], on_step,
-                                           ["z", "column", "t", "g_on", "g_out_on"], ["z1", *outputs]),
         "symbeam_restart": restart,
-        "symbeam_free_step_sample": ca.Function("symbeam_free_step_sample", [z_x, t_x, g_off, out_off], off_step,
-                                                ["z", "t", "g_off", "g_out_off"], ["z1", *outputs]),
         "symbeam_point_shapes": ca.Function("symbeam_point_shapes", [p_s], [shapes], ["p"], ["phi"]),
+    }
+    if reduced is not None:  # the C loop rolls the kernels: the steps as whole Functions are not needed
+        functions.update(loop)
+        return {name: functions[name] for name in STEPPER_FUNCTIONS + LOOP_FUNCTIONS if name in functions}
+    z_on = unit_on(z_x, column_x, g_on)
+    z_off = unit_off(z_x, 0, g_off)
+    phi = ca.SX.sym("phi", len(points), n)
+    functions.update({
+        "symbeam_step_sample": ca.Function("symbeam_step_sample", [z_x, column_x, t_x, g_on, out_on],
+                                           [z_on, *arranged(at_state(on_state, z_on, column_x, out_on))],
+                                           ["z", "column", "t", "g_on", "g_out_on"], ["z1", *outputs]),
+        "symbeam_free_step_sample": ca.Function("symbeam_free_step_sample", [z_x, t_x, g_off, out_off],
+                                                [z_off, *arranged(at_state(off_state, z_off, 0, out_off))],
+                                                ["z", "t", "g_off", "g_out_off"], ["z1", *outputs]),
         "symbeam_step_deflection": ca.Function("symbeam_step_deflection", [z_x, column_x, g_on, phi],
-                                               [z_on_d, ca.mtimes(phi, z_on_d[:n])], ["z", "column", "g_on", "phi"],
+                                               [z_on, ca.mtimes(phi, z_on[:n])], ["z", "column", "g_on", "phi"],
                                                ["z1", "deflection"]),
         "symbeam_free_step_deflection": ca.Function("symbeam_free_step_deflection", [z_x, g_off, phi],
-                                                    [z_off_d, ca.mtimes(phi, z_off_d[:n])], ["z", "g_off", "phi"],
+                                                    [z_off, ca.mtimes(phi, z_off[:n])], ["z", "g_off", "phi"],
                                                     ["z1", "deflection"]),
-    }
-    functions.update(loop)
-    return {name: functions[name] for name in STEPPER_FUNCTIONS + (LOOP_FUNCTIONS if loop else ())}
-
+    })
+    return {name: functions[name] for name in STEPPER_FUNCTIONS}
 
 def _loop_sample(system: System, outputs: tuple, points, beam_rows: list, position: ca.SX, q: ca.SX, t: ca.SX,
                  p_s: ca.SX) -> tuple[dict[str, ca.Function], ca.SX]:
