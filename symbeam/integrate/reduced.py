@@ -225,7 +225,7 @@ def reduction_problem(system: System, solve: str = "structured") -> str | None:
     try:
         model = reduced_model(system)
         for on_beam in (True, False):
-            _step_solve(model, on_beam, _iterations(system))
+            _system_solve(system, on_beam)
     except _NotReducible as error:
         return str(error)
     if "reduced_identity_error" not in system._functions:
@@ -241,6 +241,12 @@ def _iterations(system: System) -> int:
     """Newton iterations of the reduced step: 0 (one linear solve) or those of the full step."""
     from .structured import NEWTON_ITERATIONS
     return NEWTON_ITERATIONS if system.nonlinear else 0
+
+
+def _system_solve(system: System, on_beam: bool) -> _Solve:
+    """:func:`_step_solve` of ``system``'s model (cached on it: reduction_problem builds it, reduced_units uses it)."""
+    return system._cached(("reduced_solve", bool(on_beam)),
+                          lambda: _step_solve(reduced_model(system), on_beam, _iterations(system)))
 
 
 def reduced_model(system: System) -> ReducedModel:
@@ -452,7 +458,7 @@ def reduced_units(system: System, beta: float, gamma: float, on_beam: bool) -> R
     model = reduced_model(system)
     nb, m, k = model.n_beam, model.n_vehicle, model.n_axles
     n = nb + m
-    solve, sample = _step_solve(model, on_beam, _iterations(system)), _state_sample(model, on_beam)
+    solve, sample = _system_solve(system, on_beam), _state_sample(model, on_beam)
     # constants: 1/s, -c/s, -k/s (modal), h, h^2 (1/2 - beta), h (1 - gamma), c_c, c_k, then the solve's
     h_s, p_s = ca.SX.sym("h"), ca.SX.sym("p", system.p.shape[0])
     mass, damping, stiffness = model.diagonals(p_s)
