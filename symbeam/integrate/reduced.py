@@ -481,11 +481,11 @@ def reduced_units(system: System, beta: float, gamma: float, on_beam: bool) -> R
     own = ca.vertcat(z[nb:n], z[n + nb:2 * n], z[2 * n + nb:])
     forces, zv1, acc, force = kernels["vehicle_step"](total, own, g[3 * nb:])
     beam = [post(*values, forces, g[3 * nb + 3:3 * nb + 5]) for values in per_mode]
-    z1 = ca.vertcat(*[ca.vertcat(*[b[i] for b in beam], zv1[i * m:(i + 1) * m]) for i in range(3)])
+    z1 = ca.cse(ca.vertcat(*[ca.vertcat(*[b[i] for b in beam], zv1[i * m:(i + 1) * m]) for i in range(3)]))
     names = ["z", "column", "g"]
-    unit_outputs = ca.Function("reduced_step_outputs", [z, column, g], [ca.cse(z1), acc, force], names,
+    unit_outputs = ca.Function("reduced_step_outputs", [z, column, g], [z1, acc, force], names,
                                ["z1", "acceleration", "contact_force"])
-    unit = ca.Function("newmark_reduced_step", [z, column, g], [ca.cse(z1)], names, ["z1"])
+    unit = ca.Function("newmark_reduced_step", [z, column, g], [z1], names, ["z1"])
     # a sample at a state: the sums of T_k with q, q', q''
     g_out = ca.SX.sym("g_sample", sample.function.size1_in(2))
     tables = [[column[(3 * b + j) * nb:(3 * b + j + 1) * nb] for j in range(3)] for b in range(kk)]
